@@ -1,0 +1,146 @@
+// The time-step loop: contact detection (cell grid + Verlet skin), one force pass over
+// particle pairs and particle–wall candidates, a gather pass that sums forces, torques
+// and the average stress per particle in a fixed order, and the leapfrog integrator
+// with PFC local damping.
+//
+// Determinism: every pair's force is computed independently and written to its own slot;
+// each particle then sums its slots in list order. No floating-point atomics, no
+// thread-dependent reductions: the same input gives the same bytes on any thread count.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "crushbox/core/domain.hpp"
+#include "crushbox/core/particles.hpp"
+#include "crushbox/core/wall.hpp"
+#include "crushbox/physics/contact_law.hpp"
+
+namespace crushbox {
+
+struct SimulationParams {
+  ContactParams contact;          // particle–particle (walls use kn, ks, dashpots from here,
+                                  // friction and rolling friction from the wall)
+  Vec3 gravity = Vec3::Zero();    // [m/s²]
+  double local_damping = 0.0;     // PFC local damping α [-], applied to forces and moments
+  double dt = 0.0;                // time step [s]
+  double skin = 0.0;              // neighbour skin [m]; 0 = 0.1 × smallest diameter at init
+  bool sort_on_rebuild = true;    // reorder particles by cell at each rebuild (locality)
+};
+
+// One touching contact, as written to output. Particle pairs have wall = -1.
+struct ContactRecord {
+  ParticleId id_i = -1, id_j = -1;  // id_j = -1 for a wall contact
+  int wall = -1;                    // wall index, or -1
+  Vec3 point = Vec3::Zero();        // contact point [m]
+  Vec3 normal = Vec3::Zero();       // unit normal, i -> j (or i -> wall)
+  double fn = 0.0;                  // normal force magnitude [N]
+  Vec3 ft = Vec3::Zero();           // tangential force on i [N]
+  Vec3 moment = Vec3::Zero();       // rolling moment on i [N·m]
+  double overlap = 0.0;             // [m]
+};
+
+class Simulation {
+ public:
+  Particles particles;
+  std::vector<Wall> walls;
+  Domain domain;
+  SimulationParams params;
+
+  // Must be called once after particles, walls, domain and params are set, and may be
+  // called again after a change of parameters. Chooses the skin if 0; checks the time
+  // step is set.
+  void init();
+
+  // One leapfrog step: forces at x(t) with v(t − dt/2), then v(t + dt/2), x(t + dt).
+  void step();
+  void run(std::int64_t n) { for (std::int64_t k = 0; k < n; ++k) step(); }
+
+  double time() const { return time_; }
+  std::int64_t step_count() const { return steps_; }
+  void set_clock(std::int64_t steps, double time) { steps_ = steps; time_ = time; }
+  std::int64_t rebuild_count() const { return rebuilds_; }
+
+  // Stable time step estimate: safety × min over free particles of the single-spring
+  // critical step (translational and rotational) [s].
+  double stable_time_step(double safety) const;
+
+  // Particle set changes (fragmentation): call before adding or removing particles,
+  // so that contact history is archived by id and a rebuild is forced.
+  void begin_particle_change();
+
+  // Touching contacts of the last step (pairs, then wall contacts), in a deterministic order.
+  std::vector<ContactRecord> contacts() const;
+  // Number of touching contacts of each particle in the last step (pairs and walls).
+  const std::vector<std::uint16_t>& coordination() const { return coordination_; }
+  // Σ ½ m v² + ½ I ω² with physical masses [J].
+  double kinetic_energy() const;
+
+  // Contact history of a particle pair, by ids, oriented as the force on `a`, if the pair
+  // is in the neighbour list (for tests and state files).
+  bool pair_history(ParticleId a, ParticleId b, ContactHistory& out) const;
+
+  // All stored contact history (pairs and walls), keyed by ids; for saving a state.
+  struct HistoryEntry {
+    ParticleId a, b;  // b = -1 - wall index for wall contacts
+    ContactHistory h; // oriented as acting on a
+  };
+  std::vector<HistoryEntry> history() const;
+  // Replaces the history (restoring a state); takes effect at the next rebuild, which it forces.
+  void set_history(std::vector<HistoryEntry> entries);
+
+ private:
+  void rebuild();
+  void archive_history();
+  void wrap_periodic();
+  void sort_by_cell();
+  void build_pairs();
+  void build_wall_candidates();
+  void compute_forces();
+  void integrate();
+  bool needs_rebuild() const;
+
+  double time_ = 0.0;
+  std::int64_t steps_ = 0, rebuilds_ = 0;
+  bool initialised_ = false;
+  bool force_rebuild_ = true;
+
+  // cell grid
+  struct Grid {
+    std::array<int, 3> n{1, 1, 1};
+    Vec3 origin = Vec3::Zero(), size = Vec3::Ones();
+    std::vector<std::uint32_t> cell_start, cell_particles;  // CSR of particle indices per cell
+  } grid_;
+
+  // half neighbour list, CSR by first particle index; second index j > i
+  std::vector<std::uint32_t> pair_off_, pair_j_;
+  std::vector<std::array<std::int8_t, 3>> pair_shift_;  // periodic image of j, in box lengths
+  std::vector<ContactHistory> pair_hist_;
+  // per-step results of each pair (force on i, rolling moment on i, normal, lever arms)
+  std::vector<Vec3> pair_f_, pair_m_, pair_n_;
+  std::vector<double> pair_ai_, pair_aj_;
+  std::vector<std::uint8_t> pair_touch_;
+  // reverse list: for each particle, the pairs where it is the second member
+  std::vector<std::uint32_t> rev_off_, rev_pair_;
+
+  // particle–wall candidates, CSR by particle index
+  std::vector<std::uint32_t> wc_off_;
+  std::vector<std::uint16_t> wc_wall_;
+  std::vector<ContactHistory> wc_hist_;
+  std::vector<Vec3> wc_f_, wc_m_, wc_n_;
+  std::vector<double> wc_a_;
+  std::vector<std::uint8_t> wc_touch_;
+  std::vector<ContactParams> wall_params_;
+
+  // state at the last rebuild, for the skin criterion
+  std::vector<Vec3> x_build_;
+  std::vector<Vec3> wall_build_;
+  Vec3 box_build_ = Vec3::Zero();
+
+  // history archived by id before a rebuild (sorted by key)
+  std::vector<HistoryEntry> archive_;
+  bool archived_ = false;
+
+  std::vector<std::uint16_t> coordination_;
+};
+
+}  // namespace crushbox
