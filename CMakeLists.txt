@@ -11,9 +11,11 @@ endif()
 # (fast-math would let the compiler reassociate sums differently per build).
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 option(CRUSHBOX_NATIVE "Tune for the build machine (-march=native)" ON)
+# -fno-math-errno/-fno-trapping-math change no value (IEEE results are the same); they let
+# the pair loop use vector square roots and selects instead of branches.
 # FMA contraction is disabled so that a value does not depend on how the compiler
 # fused a multiply-add in one loop versus another (determinism across code paths).
-add_compile_options(-Wall -Wextra -ffp-contract=off)
+add_compile_options(-Wall -Wextra -ffp-contract=off -fno-math-errno -fno-trapping-math)
 if(CRUSHBOX_NATIVE)
   add_compile_options(-march=native)
 endif()

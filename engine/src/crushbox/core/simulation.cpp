@@ -83,7 +83,7 @@ std::vector<Simulation::HistoryEntry> Simulation::history() const {
   const std::size_t n = std::min(particles.size(), pair_off_.empty() ? 0 : pair_off_.size() - 1);
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
-      const ContactHistory& h = pair_hist_[p];
+      const ContactHistory h = pair_history_at(p);
       if (is_zero(h)) continue;
       const ParticleId a = id[i], b = id[pair_j_[p]];
       if (a < b) out.push_back({a, b, h});
@@ -116,7 +116,7 @@ bool Simulation::pair_history(ParticleId a, ParticleId b, ContactHistory& out) c
   const std::int64_t i = std::min(ia, ib), j = std::max(ia, ib);
   for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
     if (pair_j_[p] != j) continue;
-    out = pair_hist_[p];
+    out = pair_history_at(p);
     if (i != ia) { out.shear_force = -out.shear_force; out.rolling_moment = -out.rolling_moment; }
     return true;
   }
@@ -296,23 +296,32 @@ void Simulation::build_pairs() {
   }
   for (std::size_t i = 0; i < n; ++i) pair_off_[i + 1] += pair_off_[i];
   const std::size_t np = pair_off_[n];
-  pair_j_.resize(np);
-  pair_shift_.resize(np);
-  pair_hist_.assign(np, ContactHistory{});
-  pair_f_.resize(np); pair_m_.resize(np); pair_n_.resize(np);
-  pair_ai_.resize(np); pair_aj_.resize(np); pair_touch_.assign(np, 0);
+  for (auto* a : {&pair_i_, &pair_j_}) a->resize(np);
+  for (auto* a : {&pair_sx_, &pair_sy_, &pair_sz_}) a->resize(np);
+  for (auto* a : {&hfx_, &hfy_, &hfz_, &hmx_, &hmy_, &hmz_}) a->assign(np, 0.0);
+  for (auto* a : {&pair_damp_n_, &pair_damp_s_, &pair_reff_}) a->resize(np);
+  for (auto* a : {&pfx_, &pfy_, &pfz_, &ptx_, &pty_, &ptz_, &psxx_, &psyy_, &pszz_, &psyz_, &psxz_, &psxy_,
+                  &pnx_, &pny_, &pnz_, &pai_, &qfx_, &qfy_, &qfz_, &qtx_, &qty_, &qtz_, &qsxx_, &qsyy_,
+                  &qszz_, &qsyz_, &qsxz_, &qsxy_})
+    a->assign(np, 0.0);
+  pair_touch_.assign(np, 0);
   const auto& id = particles.id;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     std::uint32_t p = pair_off_[i];
     visit(i, [&](std::uint32_t j, const std::array<std::int8_t, 3>& s) {
+      pair_i_[p] = static_cast<std::uint32_t>(i);
       pair_j_[p] = j;
-      pair_shift_[p] = s;
+      pair_sx_[p] = s[0]; pair_sy_[p] = s[1]; pair_sz_[p] = s[2];
+      const double m_eff = effective(particles.m[i], particles.m[j]);
+      pair_damp_n_[p] = dashpot_coefficient(params.contact.beta_n, m_eff, params.contact.kn);
+      pair_damp_s_[p] = dashpot_coefficient(params.contact.beta_s, m_eff, params.contact.ks);
+      pair_reff_[p] = effective(r[i], r[j]);
       const ParticleId a = id[i], b = id[j];
-      const HistoryEntry* e = find_entry(archive_, std::min(a, b), std::max(a, b));
-      if (e) {
-        if (a < b) pair_hist_[p] = e->h;
-        else pair_hist_[p] = {-e->h.shear_force, -e->h.rolling_moment};
+      if (const HistoryEntry* e = find_entry(archive_, std::min(a, b), std::max(a, b))) {
+        const double sgn = a < b ? 1.0 : -1.0;
+        hfx_[p] = sgn * e->h.shear_force.x(); hfy_[p] = sgn * e->h.shear_force.y(); hfz_[p] = sgn * e->h.shear_force.z();
+        hmx_[p] = sgn * e->h.rolling_moment.x(); hmy_[p] = sgn * e->h.rolling_moment.y(); hmz_[p] = sgn * e->h.rolling_moment.z();
       }
       ++p;
     });
@@ -325,6 +334,7 @@ void Simulation::build_pairs() {
   std::vector<std::uint32_t> fill(rev_off_.begin(), rev_off_.end() - 1);
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) rev_pair_[fill[pair_j_[p]]++] = p;
+
 }
 
 void Simulation::build_wall_candidates() {
@@ -376,54 +386,163 @@ void Simulation::rebuild() {
 
 // ---------------------------------------------------------------- forces
 
-void Simulation::compute_forces() {
-  const std::size_t n = particles.size();
-  const Vec3 len = domain.length(time_);
-  const Vec3 lrate = domain.length_rate(time_);
-  const double dt = params.dt;
-  const ContactParams& cp = params.contact;
-  const Vec3* x = particles.x.data();
-  const Vec3* v = particles.v.data();
-  const Vec3* w = particles.w.data();
-  const double* r = particles.r.data();
-  const double* m = particles.m.data();
+ContactHistory Simulation::pair_history_at(std::size_t p) const {
+  ContactHistory h;
+  h.shear_force = Lane3(hfx_[p], hfy_[p], hfz_[p]);
+  h.rolling_moment = Lane3(hmx_[p], hmy_[p], hmz_[p]);
+  return h;
+}
 
-  // Pass 1: every candidate pair, written to its own slot.
+// The flat pair kernel (miniMD style): one contact per iteration, no branches, every
+// array its own pointer, so GCC vectorises it with gathers from the particle arrays.
+struct PairKernelArgs {
+  const double *x, *v, *w, *r;
+  const std::uint32_t *pi, *pj;
+  const std::int32_t *sx, *sy, *sz;
+  const double *dn, *ds, *re;
+  double *hfx, *hfy, *hfz, *hmx, *hmy, *hmz;
+  double *fx, *fy, *fz, *tx, *ty, *tz, *sxx, *syy, *szz, *syz, *sxz, *sxy;  // on i, by pair
+  double *nx, *ny, *nz, *ai;
+  double *qfx, *qfy, *qfz, *qtx, *qty, *qtz, *qsxx, *qsyy, *qszz, *qsyz, *qsxz, *qsxy;  // on j
+  std::uint32_t* touch;
+};
+
+static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp_in, double dt, double lx,
+                        double ly, double lz, double ux, double uy, double uz) {
+  const double* __restrict x = a.x;
+  const double* __restrict v = a.v;
+  const double* __restrict w = a.w;
+  const double* __restrict r = a.r;
+  const std::uint32_t* __restrict pi = a.pi;
+  const std::uint32_t* __restrict pj = a.pj;
+  const std::int32_t *__restrict sx = a.sx, *__restrict sy = a.sy, *__restrict sz = a.sz;
+  const double *__restrict dn = a.dn, *__restrict ds = a.ds, *__restrict re = a.re;
+  double *__restrict hfx = a.hfx, *__restrict hfy = a.hfy, *__restrict hfz = a.hfz;
+  double *__restrict hmx = a.hmx, *__restrict hmy = a.hmy, *__restrict hmz = a.hmz;
+  double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz;
+  double *__restrict tx = a.tx, *__restrict ty = a.ty, *__restrict tz = a.tz;
+  double *__restrict sxx = a.sxx, *__restrict syy = a.syy, *__restrict szz = a.szz;
+  double *__restrict syz = a.syz, *__restrict sxz = a.sxz, *__restrict sxy = a.sxy;
+  double *__restrict nx = a.nx, *__restrict ny = a.ny, *__restrict nz = a.nz, *__restrict oai = a.ai;
+  double *__restrict qfx = a.qfx, *__restrict qfy = a.qfy, *__restrict qfz = a.qfz;
+  double *__restrict qtx = a.qtx, *__restrict qty = a.qty, *__restrict qtz = a.qtz;
+  double *__restrict qsxx = a.qsxx, *__restrict qsyy = a.qsyy, *__restrict qszz = a.qszz;
+  double *__restrict qsyz = a.qsyz, *__restrict qsxz = a.qsxz, *__restrict qsxy = a.qsxy;
+  std::uint32_t* __restrict touch = a.touch;
+  const ContactParams cp = cp_in;  // a local copy: the stores below cannot alias it
+#pragma GCC ivdep
+  for (int p = 0; p < np; ++p) {
+    // signed 32-bit indices: what the hardware gathers take
+    const int i = static_cast<int>(pi[p]), j = static_cast<int>(pj[p]), i3 = 3 * i, j3 = 3 * j;
+    const double shx = sx[p], shy = sy[p], shz = sz[p];
+    const Lane3 d(x[j3] + shx * lx - x[i3], x[j3 + 1] + shy * ly - x[i3 + 1], x[j3 + 2] + shz * lz - x[i3 + 2]);
+    const double ri = r[i], rj = r[j];
+    const double rs = ri + rj;
+    const double d2 = d.squaredNorm();
+    const bool t = d2 < rs * rs;
+    const double dist = std::sqrt(d2);
+    ContactKinematics k;
+    k.n = d * (1.0 / dist);
+    k.overlap = t ? rs - dist : 0.0;
+    const double ai = ri - 0.5 * k.overlap, aj = rj - 0.5 * k.overlap;
+    const Lane3 vi(v[i3], v[i3 + 1], v[i3 + 2]), wi(w[i3], w[i3 + 1], w[i3 + 2]);
+    const Lane3 vj(v[j3] + shx * ux, v[j3 + 1] + shy * uy, v[j3 + 2] + shz * uz);
+    const Lane3 wj(w[j3], w[j3 + 1], w[j3 + 2]);
+    k.v_rel = (vj - wj.cross(aj * k.n)) - (vi + wi.cross(ai * k.n));
+    k.w_rel = wj - wi;
+    k.r_eff = re[p];
+    ContactHistory h;
+    h.shear_force = Lane3(hfx[p], hfy[p], hfz[p]);
+    h.rolling_moment = Lane3(hmx[p], hmy[p], hmz[p]);
+    const ContactResult res = evaluate_contact(cp, k, dn[p], ds[p], dt, h);
+    // selects, not branches: a pair that does not touch has no force and no history
+    hfx[p] = t ? h.shear_force.x() : 0.0; hfy[p] = t ? h.shear_force.y() : 0.0; hfz[p] = t ? h.shear_force.z() : 0.0;
+    hmx[p] = t ? h.rolling_moment.x() : 0.0; hmy[p] = t ? h.rolling_moment.y() : 0.0; hmz[p] = t ? h.rolling_moment.z() : 0.0;
+    // on i: F, lever arm a_i·n; on j: −F, lever arm −a_j·n, rolling moment −M
+    const Lane3& n = k.n;
+    const Lane3& F = res.force;
+    const Lane3 nxf = n.cross(F);
+    const Lane3 ti = ai * nxf + res.moment, tj = aj * nxf - res.moment;
+    // sym(n ⊗ F); (x_c − x_i) ⊗ F = a_i·n ⊗ F and (x_c − x_j) ⊗ (−F) = a_j·n ⊗ F
+    const double s0 = n.x() * F.x(), s1 = n.y() * F.y(), s2 = n.z() * F.z();
+    const double s3 = 0.5 * (n.y() * F.z() + n.z() * F.y());
+    const double s4 = 0.5 * (n.x() * F.z() + n.z() * F.x());
+    const double s5 = 0.5 * (n.x() * F.y() + n.y() * F.x());
+    fx[p] = t ? F.x() : 0.0; fy[p] = t ? F.y() : 0.0; fz[p] = t ? F.z() : 0.0;
+    tx[p] = t ? ti.x() : 0.0; ty[p] = t ? ti.y() : 0.0; tz[p] = t ? ti.z() : 0.0;
+    sxx[p] = t ? ai * s0 : 0.0; syy[p] = t ? ai * s1 : 0.0; szz[p] = t ? ai * s2 : 0.0;
+    syz[p] = t ? ai * s3 : 0.0; sxz[p] = t ? ai * s4 : 0.0; sxy[p] = t ? ai * s5 : 0.0;
+    nx[p] = t ? n.x() : 0.0; ny[p] = t ? n.y() : 0.0; nz[p] = t ? n.z() : 0.0;
+    oai[p] = t ? ai : 0.0;
+    qfx[p] = t ? -F.x() : 0.0; qfy[p] = t ? -F.y() : 0.0; qfz[p] = t ? -F.z() : 0.0;
+    qtx[p] = t ? tj.x() : 0.0; qty[p] = t ? tj.y() : 0.0; qtz[p] = t ? tj.z() : 0.0;
+    qsxx[p] = t ? aj * s0 : 0.0; qsyy[p] = t ? aj * s1 : 0.0; qszz[p] = t ? aj * s2 : 0.0;
+    qsyz[p] = t ? aj * s3 : 0.0; qsxz[p] = t ? aj * s4 : 0.0; qsxy[p] = t ? aj * s5 : 0.0;
+    touch[p] = t;
+  }
+}
+
+// Pass 1: every candidate pair, flat over the pair arrays, each writing only its own slot
+// (so the loop vectorises and threads never share a slot). Pairs not touching get zero
+// results and release their history.
+void Simulation::compute_pair_forces() {
+  const std::size_t np = pair_j_.size();
+  const Vec3 len = domain.length(time_), lrate = domain.length_rate(time_);
+  const double lx = len[0], ly = len[1], lz = len[2];
+  const double ux = lrate[0], uy = lrate[1], uz = lrate[2];
+  const double dt = params.dt;
+  const ContactParams cp = params.contact;
+  static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
+  const double* __restrict x = particles.x.data()->data();
+  const double* __restrict v = particles.v.data()->data();
+  const double* __restrict w = particles.w.data()->data();
+  const double* __restrict r = particles.r.data();
+  const std::uint32_t* __restrict pi = pair_i_.data();
+  const std::uint32_t* __restrict pj = pair_j_.data();
+  const std::int32_t *__restrict sx = pair_sx_.data(), *__restrict sy = pair_sy_.data(), *__restrict sz = pair_sz_.data();
+  const double *__restrict dn = pair_damp_n_.data(), *__restrict ds = pair_damp_s_.data(), *__restrict re = pair_reff_.data();
+  double *__restrict hfx = hfx_.data(), *__restrict hfy = hfy_.data(), *__restrict hfz = hfz_.data();
+  double *__restrict hmx = hmx_.data(), *__restrict hmy = hmy_.data(), *__restrict hmz = hmz_.data();
+  std::uint32_t* __restrict touch = pair_touch_.data();
+
+#pragma omp parallel for schedule(static)
+  for (std::size_t b = 0; b < np; b += 256) {
+    const int e = static_cast<int>(std::min(np, b + 256) - b);
+    PairKernelArgs k{x, v, w, r, pi + b, pj + b, sx + b, sy + b, sz + b, dn + b, ds + b, re + b,
+                     hfx + b, hfy + b, hfz + b, hmx + b, hmy + b, hmz + b,
+                     pfx_.data() + b, pfy_.data() + b, pfz_.data() + b, ptx_.data() + b, pty_.data() + b,
+                     ptz_.data() + b, psxx_.data() + b, psyy_.data() + b, pszz_.data() + b,
+                     psyz_.data() + b, psxz_.data() + b, psxy_.data() + b, pnx_.data() + b,
+                     pny_.data() + b, pnz_.data() + b, pai_.data() + b, qfx_.data() + b, qfy_.data() + b,
+                     qfz_.data() + b, qtx_.data() + b, qty_.data() + b, qtz_.data() + b, qsxx_.data() + b,
+                     qsyy_.data() + b, qszz_.data() + b, qsyz_.data() + b, qsxz_.data() + b,
+                     qsxy_.data() + b, touch + b};
+    pair_kernel(k, e, cp, dt, lx, ly, lz, ux, uy, uz);
+  }
+}
+
+// Pass 2, per particle in a fixed order: its own pairs (as i), its wall candidates, then
+// the pairs where it is j. Sums force, torque (lever arm × force + rolling moment) and
+// the average stress (1/V)·Σ sym((x_c − x_p) ⊗ F); then the wall loads, serially.
+void Simulation::compute_wall_forces_and_gather() {
+  const std::size_t n = particles.size();
+  const double dt = params.dt;
+  coordination_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
-    const Vec3 xi = x[i];
-    const double ri = r[i];
+    const Vec3 xi = particles.x[i], vi = particles.v[i], wi = particles.w[i];
+    const double ri = particles.r[i];
+    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
+    Sym3 s;
+    std::uint16_t z = 0;
+    // Pairs that do not touch hold exact zeros, so they are summed without a branch.
     for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
-      const std::uint32_t j = pair_j_[p];
-      const auto& s = pair_shift_[p];
-      const Vec3 sh(s[0] * len[0], s[1] * len[1], s[2] * len[2]);
-      const Vec3 d = x[j] + sh - xi;
-      const double rs = ri + r[j];
-      const double d2 = d.squaredNorm();
-      if (d2 >= rs * rs) {
-        pair_touch_[p] = 0;
-        pair_hist_[p] = ContactHistory{};  // contact lost: the springs are released
-        continue;
-      }
-      const double dist = std::sqrt(d2);
-      ContactKinematics k;
-      k.n = d / dist;
-      k.overlap = rs - dist;
-      const double ai = ri - 0.5 * k.overlap, aj = r[j] - 0.5 * k.overlap;
-      const Vec3 vj = v[j] + Vec3(s[0] * lrate[0], s[1] * lrate[1], s[2] * lrate[2]);
-      k.v_rel = (vj - w[j].cross(aj * k.n)) - (v[i] + w[i].cross(ai * k.n));
-      k.w_rel = w[j] - w[i];
-      k.m_eff = effective(m[i], m[j]);
-      k.r_eff = effective(ri, r[j]);
-      const ContactResult res = evaluate_contact(cp, k, dt, pair_hist_[p]);
-      pair_touch_[p] = 1;
-      pair_f_[p] = res.force;
-      pair_m_[p] = res.moment;
-      pair_n_[p] = k.n;
-      pair_ai_[p] = ai;
-      pair_aj_[p] = aj;
+      f += Vec3(pfx_[p], pfy_[p], pfz_[p]);
+      t += Vec3(ptx_[p], pty_[p], ptz_[p]);
+      s.xx += psxx_[p]; s.yy += psyy_[p]; s.zz += pszz_[p];
+      s.yz += psyz_[p]; s.xz += psxz_[p]; s.xy += psxy_[p];
+      z += pair_touch_[p];
     }
-    // particle–wall candidates of i
     for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c) {
       const Wall& wl = walls[wc_wall_[c]];
       const Vec3 d = wl.closest_point(xi) - xi;
@@ -438,53 +557,32 @@ void Simulation::compute_forces() {
       k.n = dist > 0.0 ? Vec3(d / dist) : Vec3(-wl.normal);
       k.overlap = ri - dist;
       const double ai = ri - 0.5 * k.overlap;
-      k.v_rel = wl.velocity - (v[i] + w[i].cross(ai * k.n));
-      k.w_rel = -w[i];
-      k.m_eff = m[i];
+      const Vec3 nv = k.n;
+      k.v_rel = Vec3(wl.velocity - (vi + wi.cross(ai * nv)));
+      k.w_rel = Vec3(-wi);
+      k.m_eff = particles.m[i];
       k.r_eff = ri;
       const ContactResult res = evaluate_contact(wall_params_[wc_wall_[c]], k, dt, wc_hist_[c]);
-      wc_touch_[c] = 1;
-      wc_f_[c] = res.force;
-      wc_m_[c] = res.moment;
-      wc_n_[c] = k.n;
-      wc_a_[c] = ai;
-    }
-  }
-
-  // Pass 2: per particle, in list order: force, torque (lever arm × force + rolling
-  // moment), average stress (1/V)·Σ sym(arm ⊗ F) and coordination.
-  coordination_.resize(n);
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    Sym3 s;
-    std::uint16_t z = 0;
-    for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
-      if (!pair_touch_[p]) continue;
-      const Vec3 arm = pair_ai_[p] * pair_n_[p];
-      f += pair_f_[p];
-      t += arm.cross(pair_f_[p]) + pair_m_[p];
-      s.add_sym_outer(arm, pair_f_[p], 1.0);
+      const Vec3 fw = res.force;
+      f += fw;
+      t += ai * nv.cross(fw) + Vec3(res.moment);
+      s.add_sym_outer(nv, fw, ai);
       ++z;
+      wc_touch_[c] = 1;
+      wc_f_[c] = fw;
+      wc_m_[c] = res.moment;
+      wc_n_[c] = nv;
+      wc_a_[c] = ai;
     }
     for (std::uint32_t q = rev_off_[i]; q < rev_off_[i + 1]; ++q) {
       const std::uint32_t p = rev_pair_[q];
-      if (!pair_touch_[p]) continue;
-      const Vec3 arm = -pair_aj_[p] * pair_n_[p];  // x_c − x_j
-      f -= pair_f_[p];
-      t += arm.cross(-pair_f_[p]) - pair_m_[p];
-      s.add_sym_outer(arm, pair_f_[p], -1.0);
-      ++z;
+      f += Vec3(qfx_[p], qfy_[p], qfz_[p]);
+      t += Vec3(qtx_[p], qty_[p], qtz_[p]);
+      s.xx += qsxx_[p]; s.yy += qsyy_[p]; s.zz += qszz_[p];
+      s.yz += qsyz_[p]; s.xz += qsxz_[p]; s.xy += qsxy_[p];
+      z += pair_touch_[p];
     }
-    for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c) {
-      if (!wc_touch_[c]) continue;
-      const Vec3 arm = wc_a_[c] * wc_n_[c];
-      f += wc_f_[c];
-      t += arm.cross(wc_f_[c]) + wc_m_[c];
-      s.add_sym_outer(arm, wc_f_[c], 1.0);
-      ++z;
-    }
-    s *= 1.0 / sphere_volume(r[i]);
+    s *= 1.0 / sphere_volume(ri);
     particles.f[i] = f;
     particles.t[i] = t;
     particles.stress[i] = s;
@@ -497,7 +595,7 @@ void Simulation::compute_forces() {
     for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c) {
       if (!wc_touch_[c]) continue;
       Wall& wl = walls[wc_wall_[c]];
-      const Vec3 xc = x[i] + wc_a_[c] * wc_n_[c];
+      const Vec3 xc = particles.x[i] + wc_a_[c] * wc_n_[c];
       wl.force -= wc_f_[c];
       wl.moment += (xc - wl.centre).cross(-wc_f_[c]) - wc_m_[c];
     }
@@ -532,7 +630,8 @@ void Simulation::integrate() {
 void Simulation::step() {
   if (!initialised_) init();
   if (needs_rebuild()) rebuild();
-  compute_forces();
+  compute_pair_forces();
+  compute_wall_forces_and_gather();
   integrate();
   ++steps_;
   time_ = static_cast<double>(steps_) * params.dt;
@@ -550,12 +649,14 @@ std::vector<ContactRecord> Simulation::contacts() const {
       ContactRecord c;
       c.id_i = particles.id[i];
       c.id_j = particles.id[pair_j_[p]];
-      c.normal = pair_n_[p];
-      c.point = particles.x[i] + pair_ai_[p] * c.normal;
-      c.fn = -pair_f_[p].dot(c.normal);
-      c.ft = pair_f_[p] + c.fn * c.normal;
-      c.moment = pair_m_[p];
-      c.overlap = particles.r[i] - pair_ai_[p] + particles.r[pair_j_[p]] - pair_aj_[p];
+      c.normal = Vec3(pnx_[p], pny_[p], pnz_[p]);
+      c.point = particles.x[i] + pai_[p] * c.normal;
+      const Vec3 fp(pfx_[p], pfy_[p], pfz_[p]);
+      c.fn = -fp.dot(c.normal);
+      c.ft = fp + c.fn * c.normal;
+      // rolling moment = torque on i − lever arm × force
+      c.moment = Vec3(ptx_[p], pty_[p], ptz_[p]) - (pai_[p] * c.normal).cross(fp);
+      c.overlap = 2.0 * (particles.r[i] - pai_[p]);
       out.push_back(c);
     }
   }

@@ -95,7 +95,9 @@ class Simulation {
   void sort_by_cell();
   void build_pairs();
   void build_wall_candidates();
-  void compute_forces();
+  void compute_pair_forces();
+  ContactHistory pair_history_at(std::size_t p) const;
+  void compute_wall_forces_and_gather();
   void integrate();
   bool needs_rebuild() const;
 
@@ -111,14 +113,22 @@ class Simulation {
     std::vector<std::uint32_t> cell_start, cell_particles;  // CSR of particle indices per cell
   } grid_;
 
-  // half neighbour list, CSR by first particle index; second index j > i
-  std::vector<std::uint32_t> pair_off_, pair_j_;
-  std::vector<std::array<std::int8_t, 3>> pair_shift_;  // periodic image of j, in box lengths
-  std::vector<ContactHistory> pair_hist_;
-  // per-step results of each pair (force on i, rolling moment on i, normal, lever arms)
-  std::vector<Vec3> pair_f_, pair_m_, pair_n_;
-  std::vector<double> pair_ai_, pair_aj_;
-  std::vector<std::uint8_t> pair_touch_;
+  // Half neighbour list, CSR by first particle index i (pair_off_), second index j > i.
+  // Flat structure of arrays, so that the pair loop runs over all pairs and vectorises.
+  std::vector<std::uint32_t> pair_off_, pair_i_, pair_j_;
+  std::vector<std::int32_t> pair_sx_, pair_sy_, pair_sz_;  // periodic image of j, in box lengths (32-bit: same lane width as the pair indices in the vector loop)
+  // contact history: shear spring force and rolling moment on i [N], [N·m]
+  std::vector<double> hfx_, hfy_, hfz_, hmx_, hmy_, hmz_;
+  // per-pair constants cached at rebuild: dashpot coefficients [N·s/m], R̄ [m]
+  std::vector<double> pair_damp_n_, pair_damp_s_, pair_reff_;
+  // Per-step results, exact zeros for pairs not touching. By pair p (what acts on i):
+  // force [N], torque (lever arm × force + rolling moment) [N·m], stress·volume
+  // sym((x_c − x_i) ⊗ F) [N·m]; and unit normal n and lever arm a_i [m] for contacts().
+  std::vector<double> pfx_, pfy_, pfz_, ptx_, pty_, ptz_, psxx_, psyy_, pszz_, psyz_, psxz_, psxy_;
+  std::vector<double> pnx_, pny_, pnz_, pai_;
+  // What acts on j, by pair p, written in the vector loop; read through rev_pair_.
+  std::vector<double> qfx_, qfy_, qfz_, qtx_, qty_, qtz_, qsxx_, qsyy_, qszz_, qsyz_, qsxz_, qsxy_;
+  std::vector<std::uint32_t> pair_touch_;
   // reverse list: for each particle, the pairs where it is the second member
   std::vector<std::uint32_t> rev_off_, rev_pair_;
 
