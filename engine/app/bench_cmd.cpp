@@ -69,6 +69,7 @@ void setup(Simulation& s, const Packing& pk, const ContactParams& cp, double dt,
   s.params.dt = dt;
   s.params.skin = 5.0e-4;  // the peers' neighbour skin [m]
   s.params.local_damping = alpha;
+  s.params.record_contacts = false;  // contact records are output work, not part of the step
   s.init();
 }
 

@@ -407,6 +407,7 @@ struct PairKernelArgs {
   std::uint32_t* touch;
 };
 
+template <bool Record>
 static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp_in, double dt, double lx,
                         double ly, double lz, double ux, double uy, double uz) {
   const double* __restrict x = a.x;
@@ -472,8 +473,10 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
     tx[p] = t ? ti.x() : 0.0; ty[p] = t ? ti.y() : 0.0; tz[p] = t ? ti.z() : 0.0;
     sxx[p] = t ? ai * s0 : 0.0; syy[p] = t ? ai * s1 : 0.0; szz[p] = t ? ai * s2 : 0.0;
     syz[p] = t ? ai * s3 : 0.0; sxz[p] = t ? ai * s4 : 0.0; sxy[p] = t ? ai * s5 : 0.0;
-    nx[p] = t ? n.x() : 0.0; ny[p] = t ? n.y() : 0.0; nz[p] = t ? n.z() : 0.0;
-    oai[p] = t ? ai : 0.0;
+    if constexpr (Record) {
+      nx[p] = t ? n.x() : 0.0; ny[p] = t ? n.y() : 0.0; nz[p] = t ? n.z() : 0.0;
+      oai[p] = t ? ai : 0.0;
+    }
     qfx[p] = t ? -F.x() : 0.0; qfy[p] = t ? -F.y() : 0.0; qfz[p] = t ? -F.z() : 0.0;
     qtx[p] = t ? tj.x() : 0.0; qty[p] = t ? tj.y() : 0.0; qtz[p] = t ? tj.z() : 0.0;
     qsxx[p] = t ? aj * s0 : 0.0; qsyy[p] = t ? aj * s1 : 0.0; qszz[p] = t ? aj * s2 : 0.0;
@@ -485,7 +488,7 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
 // Pass 1: every candidate pair, flat over the pair arrays, each writing only its own slot
 // (so the loop vectorises and threads never share a slot). Pairs not touching get zero
 // results and release their history.
-void Simulation::compute_pair_forces() {
+void Simulation::compute_pair_forces(bool record) {
   const std::size_t np = pair_j_.size();
   const Vec3 len = domain.length(time_), lrate = domain.length_rate(time_);
   const double lx = len[0], ly = len[1], lz = len[2];
@@ -517,7 +520,8 @@ void Simulation::compute_pair_forces() {
                      qfz_.data() + b, qtx_.data() + b, qty_.data() + b, qtz_.data() + b, qsxx_.data() + b,
                      qsyy_.data() + b, qszz_.data() + b, qsyz_.data() + b, qsxz_.data() + b,
                      qsxy_.data() + b, touch + b};
-    pair_kernel(k, e, cp, dt, lx, ly, lz, ux, uy, uz);
+    if (record) pair_kernel<true>(k, e, cp, dt, lx, ly, lz, ux, uy, uz);
+    else pair_kernel<false>(k, e, cp, dt, lx, ly, lz, ux, uy, uz);
   }
 }
 
@@ -527,21 +531,18 @@ void Simulation::compute_pair_forces() {
 void Simulation::compute_wall_forces_and_gather() {
   const std::size_t n = particles.size();
   const double dt = params.dt;
-  coordination_.resize(n);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 xi = particles.x[i], vi = particles.v[i], wi = particles.w[i];
     const double ri = particles.r[i];
     Vec3 f = Vec3::Zero(), t = Vec3::Zero();
     Sym3 s;
-    std::uint16_t z = 0;
     // Pairs that do not touch hold exact zeros, so they are summed without a branch.
     for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
       f += Vec3(pfx_[p], pfy_[p], pfz_[p]);
       t += Vec3(ptx_[p], pty_[p], ptz_[p]);
       s.xx += psxx_[p]; s.yy += psyy_[p]; s.zz += pszz_[p];
       s.yz += psyz_[p]; s.xz += psxz_[p]; s.xy += psxy_[p];
-      z += pair_touch_[p];
     }
     for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c) {
       const Wall& wl = walls[wc_wall_[c]];
@@ -567,7 +568,6 @@ void Simulation::compute_wall_forces_and_gather() {
       f += fw;
       t += ai * nv.cross(fw) + Vec3(res.moment);
       s.add_sym_outer(nv, fw, ai);
-      ++z;
       wc_touch_[c] = 1;
       wc_f_[c] = fw;
       wc_m_[c] = res.moment;
@@ -580,13 +580,11 @@ void Simulation::compute_wall_forces_and_gather() {
       t += Vec3(qtx_[p], qty_[p], qtz_[p]);
       s.xx += qsxx_[p]; s.yy += qsyy_[p]; s.zz += qszz_[p];
       s.yz += qsyz_[p]; s.xz += qsxz_[p]; s.xy += qsxy_[p];
-      z += pair_touch_[p];
     }
     s *= 1.0 / sphere_volume(ri);
     particles.f[i] = f;
     particles.t[i] = t;
     particles.stress[i] = s;
-    coordination_[i] = z;
   }
 
   // Wall loads: serial, in particle order (fixed summation order).
@@ -630,8 +628,11 @@ void Simulation::integrate() {
 void Simulation::step() {
   if (!initialised_) init();
   if (needs_rebuild()) rebuild();
-  compute_pair_forces();
+  const bool record = params.record_contacts || record_next_;
+  compute_pair_forces(record);
   compute_wall_forces_and_gather();
+  recorded_ = record;
+  record_next_ = false;
   integrate();
   ++steps_;
   time_ = static_cast<double>(steps_) * params.dt;
@@ -643,6 +644,8 @@ std::vector<ContactRecord> Simulation::contacts() const {
   std::vector<ContactRecord> out;
   const std::size_t n = std::min(particles.size(), pair_off_.empty() ? 0 : pair_off_.size() - 1);
   if (archived_) return out;  // particle set changed since the last force pass
+  if (!recorded_ && !pair_j_.empty())
+    throw std::logic_error("contacts(): the last step kept no contact records (record_next_step())");
   for (std::size_t i = 0; i < n; ++i) {
     for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
       if (!pair_touch_[p]) continue;
@@ -675,6 +678,17 @@ std::vector<ContactRecord> Simulation::contacts() const {
       out.push_back(c);
     }
   return out;
+}
+
+std::vector<std::uint16_t> Simulation::coordination() const {
+  const std::size_t n = particles.size();
+  std::vector<std::uint16_t> z(n, 0);
+  if (archived_ || pair_off_.size() != n + 1) return z;
+  for (std::size_t p = 0; p < pair_j_.size(); ++p)
+    if (pair_touch_[p]) { ++z[pair_i_[p]]; ++z[pair_j_[p]]; }
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c) z[i] += wc_touch_[c];
+  return z;
 }
 
 double Simulation::kinetic_energy() const {

@@ -25,6 +25,9 @@ struct SimulationParams {
   double dt = 0.0;                // time step [s]
   double skin = 0.0;              // neighbour skin [m]; 0 = 0.1 × smallest diameter at init
   bool sort_on_rebuild = true;    // reorder particles by cell at each rebuild (locality)
+  // Keep the contact normals and lever arms that contacts() reports, in every step. Long
+  // runs switch this off and call record_next_step() before the steps they output.
+  bool record_contacts = true;
 };
 
 // One touching contact, as written to output. Particle pairs have wall = -1.
@@ -53,6 +56,8 @@ class Simulation {
 
   // One leapfrog step: forces at x(t) with v(t − dt/2), then v(t + dt/2), x(t + dt).
   void step();
+  // Keep contact records in the next step even if params.record_contacts is off.
+  void record_next_step() { record_next_ = true; }
   void run(std::int64_t n) { for (std::int64_t k = 0; k < n; ++k) step(); }
 
   double time() const { return time_; }
@@ -68,10 +73,12 @@ class Simulation {
   // so that contact history is archived by id and a rebuild is forced.
   void begin_particle_change();
 
-  // Touching contacts of the last step (pairs, then wall contacts), in a deterministic order.
+  // Touching contacts of the last step (pairs, then wall contacts), in a deterministic
+  // order. Throws std::logic_error if the last step kept no records.
   std::vector<ContactRecord> contacts() const;
-  // Number of touching contacts of each particle in the last step (pairs and walls).
-  const std::vector<std::uint16_t>& coordination() const { return coordination_; }
+  // Number of touching contacts of each particle in the last step (pairs and walls),
+  // counted on demand (the step loop does not need it).
+  std::vector<std::uint16_t> coordination() const;
   // Σ ½ m v² + ½ I ω² with physical masses [J].
   double kinetic_energy() const;
 
@@ -95,7 +102,7 @@ class Simulation {
   void sort_by_cell();
   void build_pairs();
   void build_wall_candidates();
-  void compute_pair_forces();
+  void compute_pair_forces(bool record);
   ContactHistory pair_history_at(std::size_t p) const;
   void compute_wall_forces_and_gather();
   void integrate();
@@ -150,7 +157,7 @@ class Simulation {
   std::vector<HistoryEntry> archive_;
   bool archived_ = false;
 
-  std::vector<std::uint16_t> coordination_;
+  bool record_next_ = false, recorded_ = false;
 };
 
 }  // namespace crushbox
