@@ -6,3 +6,8 @@ function(crushbox_test name)
 endfunction()
 include(GoogleTest)
 crushbox_test(test_smoke)
+# Scenes, HDF5 output and the `crushbox scene` command (runs the built binary).
+crushbox_test(test_scene crushbox_io)
+target_compile_definitions(test_scene PRIVATE CRUSHBOX_EXE="$<TARGET_FILE:crushbox>"
+  CRUSHBOX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(test_scene crushbox)
