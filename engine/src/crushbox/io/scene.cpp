@@ -651,10 +651,17 @@ void run_scene(Scene& scene, const std::string& out_path, const SceneRunOptions&
     p.set_attr("threads", std::int64_t{opt.threads});
   }
   h5::Group frames = root.create_group("frames");
+  Simulation& sim = scene.sim;
+  sim.params.record_contacts = false;  // contact records are needed on output steps only
   const auto when = output_steps(scene.steps, scene.output_every);
   for (std::size_t k = 0; k < when.size(); ++k) {
-    scene.sim.run(when[k] - scene.sim.step_count());
-    write_frame(frames, static_cast<std::int64_t>(k), scene.sim);
+    const std::int64_t n = when[k] - sim.step_count();
+    if (n > 0) {
+      sim.run(n - 1);
+      sim.record_next_step();
+      sim.step();
+    }
+    write_frame(frames, static_cast<std::int64_t>(k), sim);
   }
   file.commit();
 }
