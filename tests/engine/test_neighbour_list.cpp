@@ -424,6 +424,11 @@ TEST(Particles, SwapAndPopKeepsIdMapAndIdsAreNeverReused) {
   for (ParticleId id : removed) EXPECT_EQ(P.index_of(id), -1);
   EXPECT_THROW(P.remove(5), std::invalid_argument);       // already removed
   EXPECT_THROW(P.remove(1000), std::invalid_argument);    // never existed
+  {
+    ParticleInit q;
+    q.radius = 1e-3;
+    EXPECT_THROW(P.add_with_id(5, q), std::invalid_argument);  // a removed id stays retired
+  }
   EXPECT_EQ(P.index_of(-3), -1);
   for (int k = 0; k < 10; ++k) EXPECT_GE(add(), 20);      // fresh ids only
   check();

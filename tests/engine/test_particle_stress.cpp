@@ -125,3 +125,33 @@ TEST(ParticleStress, TwoSpheresSkewContact) {
   expect_sym_near(s.particles.stress[idx(s, ia)].matrix(), want_i, 1e-12, "pair: sigma_i vs hand computation");
   expect_sym_near(s.particles.stress[idx(s, ib)].matrix(), want_j, 1e-12, "pair: sigma_j vs hand computation");
 }
+
+// contacts() reports the contact point of the force pass, x_c = x_i(t) + (R_i − δ/2)·n,
+// not one built from the positions after the step. A moving pair makes the difference
+// v·dt visible; tolerance 1e-15 m (round-off of a sum of a few terms of ~1e-3 m).
+TEST(ContactRecords, PointIsTakenAtForceTime) {
+  one_thread();
+  Simulation s;
+  ParticleInit a;
+  a.radius = kR;
+  a.position = Vec3(0, 0, 0);
+  a.velocity = Vec3(1.0, 0.3, 0);
+  ParticleInit b = a;
+  b.position = Vec3(2 * kR - 1e-6, 0, 0);
+  b.velocity = Vec3(-1.0, 0, 0.2);
+  const ParticleId ia = s.particles.add(a), ib = s.particles.add(b);
+  s.params.dt = 1e-6;  // large on purpose: v·dt = 1e-6 m
+  s.init();
+  const Vec3 xa = s.particles.x[idx(s, ia)], xb = s.particles.x[idx(s, ib)];
+  s.step();
+  const auto cs = s.contacts();
+  ASSERT_EQ(cs.size(), 1u);
+  const ContactRecord& c = cs[0];
+  const Vec3 n = (xb - xa).normalized();
+  const double delta = 2 * kR - (xb - xa).norm();
+  const Vec3 xi = c.id_i == ia ? xa : xb;
+  const Vec3 ni = c.id_i == ia ? n : Vec3(-n);
+  const Vec3 want = xi + (kR - 0.5 * delta) * ni;
+  EXPECT_LT((c.point - want).norm(), 1e-15);
+  EXPECT_NEAR(c.overlap, delta, 1e-15);
+}

@@ -12,8 +12,9 @@ ParticleId Particles::add(const ParticleInit& p) {
 
 void Particles::add_with_id(ParticleId pid, const ParticleInit& p) {
   if (pid < 0) throw std::invalid_argument("particle id must be >= 0");
+  // slot −1: never used; −2: removed. Ids are never reused, so only −1 is free.
   if (pid < static_cast<ParticleId>(slot_.size()) && slot_[pid] != -1)
-    throw std::invalid_argument("particle id " + std::to_string(pid) + " already in use");
+    throw std::invalid_argument("particle id " + std::to_string(pid) + " is in use or was used before");
   if (!(p.radius > 0.0)) throw std::invalid_argument("particle radius must be > 0");
   if (!(p.density > 0.0)) throw std::invalid_argument("particle density must be > 0");
   if (!(p.mass_scale >= 1.0)) throw std::invalid_argument("mass_scale must be >= 1");
@@ -52,7 +53,7 @@ void Particles::remove(ParticleId pid) {
   swap_pop(x, k); swap_pop(v, k); swap_pop(w, k); swap_pop(f, k); swap_pop(t, k);
   swap_pop(stress, k); swap_pop(r, k); swap_pop(m, k); swap_pop(inv_m, k); swap_pop(inv_i, k);
   swap_pop(mass_scale, k); swap_pop(fixed, k);
-  slot_[pid] = -1;
+  slot_[pid] = -2;
   if (moved != pid) slot_[moved] = k;
 }
 

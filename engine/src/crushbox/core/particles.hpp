@@ -39,7 +39,8 @@ class Particles {
 
   // Index of a live id, or -1.
   std::int64_t index_of(ParticleId pid) const {
-    return (pid >= 0 && pid < static_cast<ParticleId>(slot_.size())) ? slot_[pid] : -1;
+    if (pid < 0 || pid >= static_cast<ParticleId>(slot_.size()) || slot_[pid] < 0) return -1;
+    return slot_[pid];
   }
   ParticleId next_id() const { return static_cast<ParticleId>(slot_.size()); }
 
@@ -64,7 +65,7 @@ class Particles {
   std::vector<std::uint8_t> fixed;
 
  private:
-  std::vector<std::int64_t> slot_;  // id -> index, -1 once removed
+  std::vector<std::int64_t> slot_;  // id -> index; -1 never used, -2 removed
 };
 
 inline double sphere_volume(double r) { return 4.0 / 3.0 * 3.14159265358979323846 * r * r * r; }

@@ -64,6 +64,7 @@ double Simulation::stable_time_step(double safety) const {
     dt = std::min(dt, critical_time_step(params.contact, particles.mass_scale[k] * particles.m[k],
                                          particles.r[k]));
   }
+  if (!std::isfinite(dt)) throw std::invalid_argument("stable_time_step: no free particle to estimate it from");
   return safety * dt;
 }
 
@@ -301,7 +302,7 @@ void Simulation::build_pairs() {
   for (auto* a : {&hfx_, &hfy_, &hfz_, &hmx_, &hmy_, &hmz_}) a->assign(np, 0.0);
   for (auto* a : {&pair_damp_n_, &pair_damp_s_, &pair_reff_}) a->resize(np);
   for (auto* a : {&pfx_, &pfy_, &pfz_, &ptx_, &pty_, &ptz_, &psxx_, &psyy_, &pszz_, &psyz_, &psxz_, &psxy_,
-                  &pnx_, &pny_, &pnz_, &pai_, &qfx_, &qfy_, &qfz_, &qtx_, &qty_, &qtz_, &qsxx_, &qsyy_,
+                  &pnx_, &pny_, &pnz_, &pai_, &pcx_, &pcy_, &pcz_, &pmx_, &pmy_, &pmz_, &qfx_, &qfy_, &qfz_, &qtx_, &qty_, &qtz_, &qsxx_, &qsyy_,
                   &qszz_, &qsyz_, &qsxz_, &qsxy_})
     a->assign(np, 0.0);
   pair_touch_.assign(np, 0);
@@ -341,7 +342,7 @@ void Simulation::build_wall_candidates() {
   const std::size_t n = particles.size();
   wc_off_.assign(n + 1, 0);
   if (walls.empty()) {
-    wc_wall_.clear(); wc_hist_.clear(); wc_f_.clear(); wc_m_.clear(); wc_n_.clear();
+    wc_wall_.clear(); wc_hist_.clear(); wc_f_.clear(); wc_m_.clear(); wc_n_.clear(); wc_point_.clear();
     wc_a_.clear(); wc_touch_.clear();
     return;
   }
@@ -357,7 +358,8 @@ void Simulation::build_wall_candidates() {
   const std::size_t nc = wc_off_[n];
   wc_wall_.resize(nc);
   wc_hist_.assign(nc, ContactHistory{});
-  wc_f_.resize(nc); wc_m_.resize(nc); wc_n_.resize(nc); wc_a_.resize(nc); wc_touch_.assign(nc, 0);
+  wc_f_.resize(nc); wc_m_.resize(nc); wc_n_.resize(nc); wc_point_.resize(nc); wc_a_.resize(nc);
+  wc_touch_.assign(nc, 0);
   for (std::size_t k = 0; k < n; ++k) {
     std::uint32_t c = wc_off_[k];
     for (std::size_t w = 0; w < walls.size(); ++w) {
@@ -402,7 +404,7 @@ struct PairKernelArgs {
   const double *dn, *ds, *re;
   double *hfx, *hfy, *hfz, *hmx, *hmy, *hmz;
   double *fx, *fy, *fz, *tx, *ty, *tz, *sxx, *syy, *szz, *syz, *sxz, *sxy;  // on i, by pair
-  double *nx, *ny, *nz, *ai;
+  double *nx, *ny, *nz, *ai, *cx, *cy, *cz, *mx, *my, *mz;  // records
   double *qfx, *qfy, *qfz, *qtx, *qty, *qtz, *qsxx, *qsyy, *qszz, *qsyz, *qsxz, *qsxy;  // on j
   std::uint32_t* touch;
 };
@@ -425,6 +427,8 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
   double *__restrict sxx = a.sxx, *__restrict syy = a.syy, *__restrict szz = a.szz;
   double *__restrict syz = a.syz, *__restrict sxz = a.sxz, *__restrict sxy = a.sxy;
   double *__restrict nx = a.nx, *__restrict ny = a.ny, *__restrict nz = a.nz, *__restrict oai = a.ai;
+  double *__restrict cx = a.cx, *__restrict cy = a.cy, *__restrict cz = a.cz;
+  double *__restrict mx = a.mx, *__restrict my = a.my, *__restrict mz = a.mz;
   double *__restrict qfx = a.qfx, *__restrict qfy = a.qfy, *__restrict qfz = a.qfz;
   double *__restrict qtx = a.qtx, *__restrict qty = a.qty, *__restrict qtz = a.qtz;
   double *__restrict qsxx = a.qsxx, *__restrict qsyy = a.qsyy, *__restrict qszz = a.qszz;
@@ -476,6 +480,10 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
     if constexpr (Record) {
       nx[p] = t ? n.x() : 0.0; ny[p] = t ? n.y() : 0.0; nz[p] = t ? n.z() : 0.0;
       oai[p] = t ? ai : 0.0;
+      cx[p] = t ? x[i3] + ai * n.x() : 0.0;
+      cy[p] = t ? x[i3 + 1] + ai * n.y() : 0.0;
+      cz[p] = t ? x[i3 + 2] + ai * n.z() : 0.0;
+      mx[p] = t ? res.moment.x() : 0.0; my[p] = t ? res.moment.y() : 0.0; mz[p] = t ? res.moment.z() : 0.0;
     }
     qfx[p] = t ? -F.x() : 0.0; qfy[p] = t ? -F.y() : 0.0; qfz[p] = t ? -F.z() : 0.0;
     qtx[p] = t ? tj.x() : 0.0; qty[p] = t ? tj.y() : 0.0; qtz[p] = t ? tj.z() : 0.0;
@@ -516,7 +524,8 @@ void Simulation::compute_pair_forces(bool record) {
                      pfx_.data() + b, pfy_.data() + b, pfz_.data() + b, ptx_.data() + b, pty_.data() + b,
                      ptz_.data() + b, psxx_.data() + b, psyy_.data() + b, pszz_.data() + b,
                      psyz_.data() + b, psxz_.data() + b, psxy_.data() + b, pnx_.data() + b,
-                     pny_.data() + b, pnz_.data() + b, pai_.data() + b, qfx_.data() + b, qfy_.data() + b,
+                     pny_.data() + b, pnz_.data() + b, pai_.data() + b, pcx_.data() + b, pcy_.data() + b,
+                     pcz_.data() + b, pmx_.data() + b, pmy_.data() + b, pmz_.data() + b, qfx_.data() + b, qfy_.data() + b,
                      qfz_.data() + b, qtx_.data() + b, qty_.data() + b, qtz_.data() + b, qsxx_.data() + b,
                      qsyy_.data() + b, qszz_.data() + b, qsyz_.data() + b, qsxz_.data() + b,
                      qsxy_.data() + b, touch + b};
@@ -573,6 +582,7 @@ void Simulation::compute_wall_forces_and_gather() {
       wc_m_[c] = res.moment;
       wc_n_[c] = nv;
       wc_a_[c] = ai;
+      wc_point_[c] = xi + ai * nv;
     }
     for (std::uint32_t q = rev_off_[i]; q < rev_off_[i + 1]; ++q) {
       const std::uint32_t p = rev_pair_[q];
@@ -593,9 +603,8 @@ void Simulation::compute_wall_forces_and_gather() {
     for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c) {
       if (!wc_touch_[c]) continue;
       Wall& wl = walls[wc_wall_[c]];
-      const Vec3 xc = particles.x[i] + wc_a_[c] * wc_n_[c];
       wl.force -= wc_f_[c];
-      wl.moment += (xc - wl.centre).cross(-wc_f_[c]) - wc_m_[c];
+      wl.moment += (wc_point_[c] - wl.centre).cross(-wc_f_[c]) - wc_m_[c];
     }
 }
 
@@ -653,12 +662,12 @@ std::vector<ContactRecord> Simulation::contacts() const {
       c.id_i = particles.id[i];
       c.id_j = particles.id[pair_j_[p]];
       c.normal = Vec3(pnx_[p], pny_[p], pnz_[p]);
-      c.point = particles.x[i] + pai_[p] * c.normal;
+      c.point = Vec3(pcx_[p], pcy_[p], pcz_[p]);
       const Vec3 fp(pfx_[p], pfy_[p], pfz_[p]);
       c.fn = -fp.dot(c.normal);
       c.ft = fp + c.fn * c.normal;
       // rolling moment = torque on i − lever arm × force
-      c.moment = Vec3(ptx_[p], pty_[p], ptz_[p]) - (pai_[p] * c.normal).cross(fp);
+      c.moment = Vec3(pmx_[p], pmy_[p], pmz_[p]);
       c.overlap = 2.0 * (particles.r[i] - pai_[p]);
       out.push_back(c);
     }
@@ -670,7 +679,7 @@ std::vector<ContactRecord> Simulation::contacts() const {
       c.id_i = particles.id[i];
       c.wall = wc_wall_[q];
       c.normal = wc_n_[q];
-      c.point = particles.x[i] + wc_a_[q] * c.normal;
+      c.point = wc_point_[q];
       c.fn = -wc_f_[q].dot(c.normal);
       c.ft = wc_f_[q] + c.fn * c.normal;
       c.moment = wc_m_[q];

@@ -79,7 +79,7 @@ class Simulation {
   // Number of touching contacts of each particle in the last step (pairs and walls),
   // counted on demand (the step loop does not need it).
   std::vector<std::uint16_t> coordination() const;
-  // Σ ½ m v² + ½ I ω² with physical masses [J].
+  // Σ ½ m v² + ½ I ω² with physical masses and the half-step velocities v(t − dt/2) [J].
   double kinetic_energy() const;
 
   // Contact history of a particle pair, by ids, oriented as the force on `a`, if the pair
@@ -130,9 +130,10 @@ class Simulation {
   std::vector<double> pair_damp_n_, pair_damp_s_, pair_reff_;
   // Per-step results, exact zeros for pairs not touching. By pair p (what acts on i):
   // force [N], torque (lever arm × force + rolling moment) [N·m], stress·volume
-  // sym((x_c − x_i) ⊗ F) [N·m]; and unit normal n and lever arm a_i [m] for contacts().
+  // sym((x_c − x_i) ⊗ F) [N·m]; and, on recorded steps only, for contacts(): unit normal
+  // n, lever arm a_i [m], contact point x_i + a_i·n at force time [m], rolling moment [N·m].
   std::vector<double> pfx_, pfy_, pfz_, ptx_, pty_, ptz_, psxx_, psyy_, pszz_, psyz_, psxz_, psxy_;
-  std::vector<double> pnx_, pny_, pnz_, pai_;
+  std::vector<double> pnx_, pny_, pnz_, pai_, pcx_, pcy_, pcz_, pmx_, pmy_, pmz_;
   // What acts on j, by pair p, written in the vector loop; read through rev_pair_.
   std::vector<double> qfx_, qfy_, qfz_, qtx_, qty_, qtz_, qsxx_, qsyy_, qszz_, qsyz_, qsxz_, qsxy_;
   std::vector<std::uint32_t> pair_touch_;
@@ -143,7 +144,7 @@ class Simulation {
   std::vector<std::uint32_t> wc_off_;
   std::vector<std::uint16_t> wc_wall_;
   std::vector<ContactHistory> wc_hist_;
-  std::vector<Vec3> wc_f_, wc_m_, wc_n_;
+  std::vector<Vec3> wc_f_, wc_m_, wc_n_, wc_point_;
   std::vector<double> wc_a_;
   std::vector<std::uint8_t> wc_touch_;
   std::vector<ContactParams> wall_params_;

@@ -409,10 +409,12 @@ Scene build_scene(const YAML::Node& root, const Ctx& c) {
   } else {
     const double safety = top.number("dt_safety", 0.2);
     check(c, top, "dt_safety", safety > 0.0 && safety <= 1.0, "must be in (0, 1]");
-    sim.params.dt = sim.stable_time_step(safety);
-    if (!std::isfinite(sim.params.dt))
+    bool any_free = false;
+    for (std::size_t k = 0; k < sim.particles.size(); ++k) any_free = any_free || !sim.particles.fixed[k];
+    if (!any_free)
       c.fail(top.require("particles").mark, "particles",
              "every particle is fixed, so dt_safety cannot set the time step: give dt");
+    sim.params.dt = sim.stable_time_step(safety);
   }
   sim.params.skin = top.number("skin", 0.0);
   check(c, top, "skin", sim.params.skin >= 0.0, "must be >= 0 [m] (0 = automatic)");

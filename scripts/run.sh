@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# The two entry points of the README, on a fresh Debian 12 machine as root:
+#   bash scripts/run.sh main   install what is missing, build (Release), run the main job
+#   bash scripts/run.sh test   install what is missing, build (Release), run every test
+# Re-running skips packages already installed and an up-to-date build.
+set -euo pipefail
+cd "$(dirname "${BASH_SOURCE[0]}")/.."
+what="${1:-main}"
+
+# Debian packages the project needs (build, tests, benchmark).
+PACKAGES=(cmake g++ ninja-build pkg-config git libeigen3-dev libyaml-cpp-dev libcli11-dev
+          libhdf5-dev nlohmann-json3-dev libgtest-dev libgmock-dev python3-h5py python3-numpy)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "== installing: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -o DPkg::Lock::Timeout=600
+  apt-get install -y --no-install-recommends -o DPkg::Lock::Timeout=600 "${missing[@]}"
+fi
+
+BUILD="${CRUSHBOX_BUILD:-build}"
+if [ ! -f "$BUILD/build.ninja" ]; then
+  cmake -S . -B "$BUILD" -G Ninja -DCMAKE_BUILD_TYPE=Release
+fi
+cmake --build "$BUILD" -j "$(nproc)"
+export PATH="$PWD/$BUILD/engine:$PATH"
+
+case "$what" in
+  main)
+    mkdir -p results
+    echo "== demo scene: examples/scenes/drop_on_floor.yaml -> results/demo_drop.h5"
+    crushbox scene examples/scenes/drop_on_floor.yaml -o results/demo_drop.h5
+    echo "== benchmark: the peers' workload (self-built packings), particle-steps per second"
+    crushbox bench | tee results/bench.txt
+    ;;
+  test)
+    ctest --test-dir "$BUILD" -j "$(nproc)" --output-on-failure
+    ;;
+  *)
+    echo "usage: bash scripts/run.sh main|test" >&2
+    exit 2
+    ;;
+esac
