@@ -301,9 +301,9 @@ void Simulation::build_pairs() {
   for (auto* a : {&pair_sx_, &pair_sy_, &pair_sz_}) a->resize(np);
   for (auto* a : {&hfx_, &hfy_, &hfz_, &hmx_, &hmy_, &hmz_}) a->assign(np, 0.0);
   for (auto* a : {&pair_damp_n_, &pair_damp_s_, &pair_reff_}) a->resize(np);
-  for (auto* a : {&pfx_, &pfy_, &pfz_, &ptx_, &pty_, &ptz_, &psxx_, &psyy_, &pszz_, &psyz_, &psxz_, &psxy_,
-                  &pnx_, &pny_, &pnz_, &pai_, &pcx_, &pcy_, &pcz_, &pmx_, &pmy_, &pmz_, &qfx_, &qfy_, &qfz_, &qtx_, &qty_, &qtz_, &qsxx_, &qsyy_,
-                  &qszz_, &qsyz_, &qsxz_, &qsxy_})
+  for (auto* a : {&pfx_, &pfy_, &pfz_, &ptx_, &pty_, &ptz_, &pqx_, &pqy_, &pqz_, &psxx_, &psyy_, &pszz_,
+                  &psyz_, &psxz_, &psxy_, &pai_, &paj_, &pnx_, &pny_, &pnz_, &pcx_, &pcy_, &pcz_, &pmx_,
+                  &pmy_, &pmz_})
     a->assign(np, 0.0);
   pair_touch_.assign(np, 0);
   const auto& id = particles.id;
@@ -403,9 +403,9 @@ struct PairKernelArgs {
   const std::int32_t *sx, *sy, *sz;
   const double *dn, *ds, *re;
   double *hfx, *hfy, *hfz, *hmx, *hmy, *hmz;
-  double *fx, *fy, *fz, *tx, *ty, *tz, *sxx, *syy, *szz, *syz, *sxz, *sxy;  // on i, by pair
-  double *nx, *ny, *nz, *ai, *cx, *cy, *cz, *mx, *my, *mz;  // records
-  double *qfx, *qfy, *qfz, *qtx, *qty, *qtz, *qsxx, *qsyy, *qszz, *qsyz, *qsxz, *qsxy;  // on j
+  double *fx, *fy, *fz, *tx, *ty, *tz, *qx, *qy, *qz;  // force on i, torque on i, torque on j
+  double *sxx, *syy, *szz, *syz, *sxz, *sxy, *ai, *aj;  // sym(n ⊗ F), lever arms
+  double *nx, *ny, *nz, *cx, *cy, *cz, *mx, *my, *mz;  // records
   std::uint32_t* touch;
 };
 
@@ -424,15 +424,13 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
   double *__restrict hmx = a.hmx, *__restrict hmy = a.hmy, *__restrict hmz = a.hmz;
   double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz;
   double *__restrict tx = a.tx, *__restrict ty = a.ty, *__restrict tz = a.tz;
+  double *__restrict qx = a.qx, *__restrict qy = a.qy, *__restrict qz = a.qz;
   double *__restrict sxx = a.sxx, *__restrict syy = a.syy, *__restrict szz = a.szz;
   double *__restrict syz = a.syz, *__restrict sxz = a.sxz, *__restrict sxy = a.sxy;
-  double *__restrict nx = a.nx, *__restrict ny = a.ny, *__restrict nz = a.nz, *__restrict oai = a.ai;
+  double *__restrict oai = a.ai, *__restrict oaj = a.aj;
+  double *__restrict nx = a.nx, *__restrict ny = a.ny, *__restrict nz = a.nz;
   double *__restrict cx = a.cx, *__restrict cy = a.cy, *__restrict cz = a.cz;
   double *__restrict mx = a.mx, *__restrict my = a.my, *__restrict mz = a.mz;
-  double *__restrict qfx = a.qfx, *__restrict qfy = a.qfy, *__restrict qfz = a.qfz;
-  double *__restrict qtx = a.qtx, *__restrict qty = a.qty, *__restrict qtz = a.qtz;
-  double *__restrict qsxx = a.qsxx, *__restrict qsyy = a.qsyy, *__restrict qszz = a.qszz;
-  double *__restrict qsyz = a.qsyz, *__restrict qsxz = a.qsxz, *__restrict qsxy = a.qsxy;
   std::uint32_t* __restrict touch = a.touch;
   const ContactParams cp = cp_in;  // a local copy: the stores below cannot alias it
 #pragma GCC ivdep
@@ -468,27 +466,24 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
     const Lane3& F = res.force;
     const Lane3 nxf = n.cross(F);
     const Lane3 ti = ai * nxf + res.moment, tj = aj * nxf - res.moment;
-    // sym(n ⊗ F); (x_c − x_i) ⊗ F = a_i·n ⊗ F and (x_c − x_j) ⊗ (−F) = a_j·n ⊗ F
-    const double s0 = n.x() * F.x(), s1 = n.y() * F.y(), s2 = n.z() * F.z();
-    const double s3 = 0.5 * (n.y() * F.z() + n.z() * F.y());
-    const double s4 = 0.5 * (n.x() * F.z() + n.z() * F.x());
-    const double s5 = 0.5 * (n.x() * F.y() + n.y() * F.x());
     fx[p] = t ? F.x() : 0.0; fy[p] = t ? F.y() : 0.0; fz[p] = t ? F.z() : 0.0;
     tx[p] = t ? ti.x() : 0.0; ty[p] = t ? ti.y() : 0.0; tz[p] = t ? ti.z() : 0.0;
-    sxx[p] = t ? ai * s0 : 0.0; syy[p] = t ? ai * s1 : 0.0; szz[p] = t ? ai * s2 : 0.0;
-    syz[p] = t ? ai * s3 : 0.0; sxz[p] = t ? ai * s4 : 0.0; sxy[p] = t ? ai * s5 : 0.0;
+    qx[p] = t ? tj.x() : 0.0; qy[p] = t ? tj.y() : 0.0; qz[p] = t ? tj.z() : 0.0;
+    sxx[p] = t ? n.x() * F.x() : 0.0;
+    syy[p] = t ? n.y() * F.y() : 0.0;
+    szz[p] = t ? n.z() * F.z() : 0.0;
+    syz[p] = t ? 0.5 * (n.y() * F.z() + n.z() * F.y()) : 0.0;
+    sxz[p] = t ? 0.5 * (n.x() * F.z() + n.z() * F.x()) : 0.0;
+    sxy[p] = t ? 0.5 * (n.x() * F.y() + n.y() * F.x()) : 0.0;
+    oai[p] = t ? ai : 0.0;
+    oaj[p] = t ? aj : 0.0;
     if constexpr (Record) {
       nx[p] = t ? n.x() : 0.0; ny[p] = t ? n.y() : 0.0; nz[p] = t ? n.z() : 0.0;
-      oai[p] = t ? ai : 0.0;
       cx[p] = t ? x[i3] + ai * n.x() : 0.0;
       cy[p] = t ? x[i3 + 1] + ai * n.y() : 0.0;
       cz[p] = t ? x[i3 + 2] + ai * n.z() : 0.0;
       mx[p] = t ? res.moment.x() : 0.0; my[p] = t ? res.moment.y() : 0.0; mz[p] = t ? res.moment.z() : 0.0;
     }
-    qfx[p] = t ? -F.x() : 0.0; qfy[p] = t ? -F.y() : 0.0; qfz[p] = t ? -F.z() : 0.0;
-    qtx[p] = t ? tj.x() : 0.0; qty[p] = t ? tj.y() : 0.0; qtz[p] = t ? tj.z() : 0.0;
-    qsxx[p] = t ? aj * s0 : 0.0; qsyy[p] = t ? aj * s1 : 0.0; qszz[p] = t ? aj * s2 : 0.0;
-    qsyz[p] = t ? aj * s3 : 0.0; qsxz[p] = t ? aj * s4 : 0.0; qsxy[p] = t ? aj * s5 : 0.0;
     touch[p] = t;
   }
 }
@@ -519,19 +514,21 @@ void Simulation::compute_pair_forces(bool record) {
 #pragma omp parallel for schedule(static)
   for (std::size_t b = 0; b < np; b += 256) {
     const int e = static_cast<int>(std::min(np, b + 256) - b);
+    auto at = [b](std::vector<double>& v) { return v.data() + b; };
     PairKernelArgs k{x, v, w, r, pi + b, pj + b, sx + b, sy + b, sz + b, dn + b, ds + b, re + b,
                      hfx + b, hfy + b, hfz + b, hmx + b, hmy + b, hmz + b,
-                     pfx_.data() + b, pfy_.data() + b, pfz_.data() + b, ptx_.data() + b, pty_.data() + b,
-                     ptz_.data() + b, psxx_.data() + b, psyy_.data() + b, pszz_.data() + b,
-                     psyz_.data() + b, psxz_.data() + b, psxy_.data() + b, pnx_.data() + b,
-                     pny_.data() + b, pnz_.data() + b, pai_.data() + b, pcx_.data() + b, pcy_.data() + b,
-                     pcz_.data() + b, pmx_.data() + b, pmy_.data() + b, pmz_.data() + b, qfx_.data() + b, qfy_.data() + b,
-                     qfz_.data() + b, qtx_.data() + b, qty_.data() + b, qtz_.data() + b, qsxx_.data() + b,
-                     qsyy_.data() + b, qszz_.data() + b, qsyz_.data() + b, qsxz_.data() + b,
-                     qsxy_.data() + b, touch + b};
+                     at(pfx_), at(pfy_), at(pfz_), at(ptx_), at(pty_), at(ptz_), at(pqx_), at(pqy_), at(pqz_),
+                     at(psxx_), at(psyy_), at(pszz_), at(psyz_), at(psxz_), at(psxy_), at(pai_), at(paj_),
+                     at(pnx_), at(pny_), at(pnz_), at(pcx_), at(pcy_), at(pcz_), at(pmx_), at(pmy_), at(pmz_),
+                     touch + b};
     if (record) pair_kernel<true>(k, e, cp, dt, lx, ly, lz, ux, uy, uz);
     else pair_kernel<false>(k, e, cp, dt, lx, ly, lz, ux, uy, uz);
   }
+}
+
+void Simulation::add_pair_stress(Sym3& s, std::size_t p, double arm) const {
+  s.xx += arm * psxx_[p]; s.yy += arm * psyy_[p]; s.zz += arm * pszz_[p];
+  s.yz += arm * psyz_[p]; s.xz += arm * psxz_[p]; s.xy += arm * psxy_[p];
 }
 
 // Pass 2, per particle in a fixed order: its own pairs (as i), its wall candidates, then
@@ -550,8 +547,7 @@ void Simulation::compute_wall_forces_and_gather() {
     for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
       f += Vec3(pfx_[p], pfy_[p], pfz_[p]);
       t += Vec3(ptx_[p], pty_[p], ptz_[p]);
-      s.xx += psxx_[p]; s.yy += psyy_[p]; s.zz += pszz_[p];
-      s.yz += psyz_[p]; s.xz += psxz_[p]; s.xy += psxy_[p];
+      add_pair_stress(s, p, pai_[p]);
     }
     for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c) {
       const Wall& wl = walls[wc_wall_[c]];
@@ -586,10 +582,9 @@ void Simulation::compute_wall_forces_and_gather() {
     }
     for (std::uint32_t q = rev_off_[i]; q < rev_off_[i + 1]; ++q) {
       const std::uint32_t p = rev_pair_[q];
-      f += Vec3(qfx_[p], qfy_[p], qfz_[p]);
-      t += Vec3(qtx_[p], qty_[p], qtz_[p]);
-      s.xx += qsxx_[p]; s.yy += qsyy_[p]; s.zz += qszz_[p];
-      s.yz += qsyz_[p]; s.xz += qsxz_[p]; s.xy += qsxy_[p];
+      f -= Vec3(pfx_[p], pfy_[p], pfz_[p]);
+      t += Vec3(pqx_[p], pqy_[p], pqz_[p]);
+      add_pair_stress(s, p, paj_[p]);
     }
     s *= 1.0 / sphere_volume(ri);
     particles.f[i] = f;

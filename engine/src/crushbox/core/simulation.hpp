@@ -104,6 +104,7 @@ class Simulation {
   void build_wall_candidates();
   void compute_pair_forces(bool record);
   ContactHistory pair_history_at(std::size_t p) const;
+  void add_pair_stress(Sym3& s, std::size_t p, double arm) const;
   void compute_wall_forces_and_gather();
   void integrate();
   bool needs_rebuild() const;
@@ -128,14 +129,14 @@ class Simulation {
   std::vector<double> hfx_, hfy_, hfz_, hmx_, hmy_, hmz_;
   // per-pair constants cached at rebuild: dashpot coefficients [N·s/m], R̄ [m]
   std::vector<double> pair_damp_n_, pair_damp_s_, pair_reff_;
-  // Per-step results, exact zeros for pairs not touching. By pair p (what acts on i):
-  // force [N], torque (lever arm × force + rolling moment) [N·m], stress·volume
-  // sym((x_c − x_i) ⊗ F) [N·m]; and, on recorded steps only, for contacts(): unit normal
-  // n, lever arm a_i [m], contact point x_i + a_i·n at force time [m], rolling moment [N·m].
-  std::vector<double> pfx_, pfy_, pfz_, ptx_, pty_, ptz_, psxx_, psyy_, pszz_, psyz_, psxz_, psxy_;
-  std::vector<double> pnx_, pny_, pnz_, pai_, pcx_, pcy_, pcz_, pmx_, pmy_, pmz_;
-  // What acts on j, by pair p, written in the vector loop; read through rev_pair_.
-  std::vector<double> qfx_, qfy_, qfz_, qtx_, qty_, qtz_, qsxx_, qsyy_, qszz_, qsyz_, qsxz_, qsxy_;
+  // Per-step results by pair p, exact zeros for pairs not touching: force on i [N] (j gets
+  // −F), torque on i and on j (lever arm × force + rolling moment) [N·m], sym(n ⊗ F) [N]
+  // (times a_i, a_j it is the stress·volume of i, j: (x_c − x_i) ⊗ F = a_i·n ⊗ F and
+  // (x_c − x_j) ⊗ (−F) = a_j·n ⊗ F), lever arms a_i, a_j [m]; and, on recorded steps
+  // only, for contacts(): unit normal n, contact point at force time [m], rolling moment [N·m].
+  std::vector<double> pfx_, pfy_, pfz_, ptx_, pty_, ptz_, pqx_, pqy_, pqz_;
+  std::vector<double> psxx_, psyy_, pszz_, psyz_, psxz_, psxy_, pai_, paj_;
+  std::vector<double> pnx_, pny_, pnz_, pcx_, pcy_, pcz_, pmx_, pmy_, pmz_;
   std::vector<std::uint32_t> pair_touch_;
   // reverse list: for each particle, the pairs where it is the second member
   std::vector<std::uint32_t> rev_off_, rev_pair_;
