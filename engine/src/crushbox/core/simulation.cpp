@@ -302,7 +302,7 @@ void Simulation::build_pairs() {
   for (auto* a : {&hfx_, &hfy_, &hfz_, &hmx_, &hmy_, &hmz_}) a->assign(np, 0.0);
   for (auto* a : {&pair_damp_n_, &pair_damp_s_, &pair_reff_}) a->resize(np);
   for (auto* a : {&pfx_, &pfy_, &pfz_, &ptx_, &pty_, &ptz_, &pqx_, &pqy_, &pqz_, &psxx_, &psyy_, &pszz_,
-                  &psyz_, &psxz_, &psxy_, &pai_, &paj_, &pnx_, &pny_, &pnz_, &pcx_, &pcy_, &pcz_, &pmx_,
+                  &psyz_, &psxz_, &psxy_, &phalf_, &pnx_, &pny_, &pnz_, &pcx_, &pcy_, &pcz_, &pmx_,
                   &pmy_, &pmz_})
     a->assign(np, 0.0);
   pair_touch_.assign(np, 0);
@@ -404,7 +404,7 @@ struct PairKernelArgs {
   const double *dn, *ds, *re;
   double *hfx, *hfy, *hfz, *hmx, *hmy, *hmz;
   double *fx, *fy, *fz, *tx, *ty, *tz, *qx, *qy, *qz;  // force on i, torque on i, torque on j
-  double *sxx, *syy, *szz, *syz, *sxz, *sxy, *ai, *aj;  // sym(n ⊗ F), lever arms
+  double *sxx, *syy, *szz, *syz, *sxz, *sxy, *half;  // sym(n ⊗ F), δ/2
   double *nx, *ny, *nz, *cx, *cy, *cz, *mx, *my, *mz;  // records
   std::uint32_t* touch;
 };
@@ -427,7 +427,7 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
   double *__restrict qx = a.qx, *__restrict qy = a.qy, *__restrict qz = a.qz;
   double *__restrict sxx = a.sxx, *__restrict syy = a.syy, *__restrict szz = a.szz;
   double *__restrict syz = a.syz, *__restrict sxz = a.sxz, *__restrict sxy = a.sxy;
-  double *__restrict oai = a.ai, *__restrict oaj = a.aj;
+  double *__restrict half = a.half;
   double *__restrict nx = a.nx, *__restrict ny = a.ny, *__restrict nz = a.nz;
   double *__restrict cx = a.cx, *__restrict cy = a.cy, *__restrict cz = a.cz;
   double *__restrict mx = a.mx, *__restrict my = a.my, *__restrict mz = a.mz;
@@ -447,7 +447,7 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
     ContactKinematics k;
     k.n = d * (1.0 / dist);
     k.overlap = t ? rs - dist : 0.0;
-    const double ai = ri - 0.5 * k.overlap, aj = rj - 0.5 * k.overlap;
+    const double ai = ri - 0.5 * k.overlap, aj = rj - 0.5 * k.overlap;  // the gather recomputes these from δ/2
     const Lane3 vi(v[i3], v[i3 + 1], v[i3 + 2]), wi(w[i3], w[i3 + 1], w[i3 + 2]);
     const Lane3 vj(v[j3] + shx * ux, v[j3 + 1] + shy * uy, v[j3 + 2] + shz * uz);
     const Lane3 wj(w[j3], w[j3 + 1], w[j3 + 2]);
@@ -475,8 +475,7 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
     syz[p] = t ? 0.5 * (n.y() * F.z() + n.z() * F.y()) : 0.0;
     sxz[p] = t ? 0.5 * (n.x() * F.z() + n.z() * F.x()) : 0.0;
     sxy[p] = t ? 0.5 * (n.x() * F.y() + n.y() * F.x()) : 0.0;
-    oai[p] = t ? ai : 0.0;
-    oaj[p] = t ? aj : 0.0;
+    half[p] = t ? 0.5 * k.overlap : 0.0;
     if constexpr (Record) {
       nx[p] = t ? n.x() : 0.0; ny[p] = t ? n.y() : 0.0; nz[p] = t ? n.z() : 0.0;
       cx[p] = t ? x[i3] + ai * n.x() : 0.0;
@@ -518,7 +517,7 @@ void Simulation::compute_pair_forces(bool record) {
     PairKernelArgs k{x, v, w, r, pi + b, pj + b, sx + b, sy + b, sz + b, dn + b, ds + b, re + b,
                      hfx + b, hfy + b, hfz + b, hmx + b, hmy + b, hmz + b,
                      at(pfx_), at(pfy_), at(pfz_), at(ptx_), at(pty_), at(ptz_), at(pqx_), at(pqy_), at(pqz_),
-                     at(psxx_), at(psyy_), at(pszz_), at(psyz_), at(psxz_), at(psxy_), at(pai_), at(paj_),
+                     at(psxx_), at(psyy_), at(pszz_), at(psyz_), at(psxz_), at(psxy_), at(phalf_),
                      at(pnx_), at(pny_), at(pnz_), at(pcx_), at(pcy_), at(pcz_), at(pmx_), at(pmy_), at(pmz_),
                      touch + b};
     if (record) pair_kernel<true>(k, e, cp, dt, lx, ly, lz, ux, uy, uz);
@@ -547,7 +546,7 @@ void Simulation::compute_wall_forces_and_gather() {
     for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
       f += Vec3(pfx_[p], pfy_[p], pfz_[p]);
       t += Vec3(ptx_[p], pty_[p], ptz_[p]);
-      add_pair_stress(s, p, pai_[p]);
+      add_pair_stress(s, p, ri - phalf_[p]);
     }
     for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c) {
       const Wall& wl = walls[wc_wall_[c]];
@@ -584,7 +583,7 @@ void Simulation::compute_wall_forces_and_gather() {
       const std::uint32_t p = rev_pair_[q];
       f -= Vec3(pfx_[p], pfy_[p], pfz_[p]);
       t += Vec3(pqx_[p], pqy_[p], pqz_[p]);
-      add_pair_stress(s, p, paj_[p]);
+      add_pair_stress(s, p, ri - phalf_[p]);  // here i is the pair's second member
     }
     s *= 1.0 / sphere_volume(ri);
     particles.f[i] = f;
@@ -663,7 +662,7 @@ std::vector<ContactRecord> Simulation::contacts() const {
       c.ft = fp + c.fn * c.normal;
       // rolling moment = torque on i − lever arm × force
       c.moment = Vec3(pmx_[p], pmy_[p], pmz_[p]);
-      c.overlap = 2.0 * (particles.r[i] - pai_[p]);
+      c.overlap = 2.0 * phalf_[p];
       out.push_back(c);
     }
   }

@@ -132,10 +132,11 @@ class Simulation {
   // Per-step results by pair p, exact zeros for pairs not touching: force on i [N] (j gets
   // −F), torque on i and on j (lever arm × force + rolling moment) [N·m], sym(n ⊗ F) [N]
   // (times a_i, a_j it is the stress·volume of i, j: (x_c − x_i) ⊗ F = a_i·n ⊗ F and
-  // (x_c − x_j) ⊗ (−F) = a_j·n ⊗ F), lever arms a_i, a_j [m]; and, on recorded steps
+  // (x_c − x_j) ⊗ (−F) = a_j·n ⊗ F), half the overlap δ/2 [m] (a_i = R_i − δ/2, a_j =
+  // R_j − δ/2, recomputed by the gather with the same expression); and, on recorded steps
   // only, for contacts(): unit normal n, contact point at force time [m], rolling moment [N·m].
   std::vector<double> pfx_, pfy_, pfz_, ptx_, pty_, ptz_, pqx_, pqy_, pqz_;
-  std::vector<double> psxx_, psyy_, pszz_, psyz_, psxz_, psxy_, pai_, paj_;
+  std::vector<double> psxx_, psyy_, pszz_, psyz_, psxz_, psxy_, phalf_;
   std::vector<double> pnx_, pny_, pnz_, pcx_, pcy_, pcz_, pmx_, pmy_, pmz_;
   std::vector<std::uint32_t> pair_touch_;
   // reverse list: for each particle, the pairs where it is the second member
