@@ -38,6 +38,9 @@ case "$what" in
     crushbox bench | tee results/bench.txt
     ;;
   test)
+    # Tests run side by side and some use 2-3 threads each: passive waiting keeps an
+    # oversubscribed OpenMP team from spinning against its own tests (results unchanged).
+    export OMP_WAIT_POLICY=PASSIVE
     ctest --test-dir "$BUILD" -j "$(nproc)" --output-on-failure
     ;;
   *)

@@ -16,3 +16,4 @@ target_compile_definitions(test_scene PRIVATE CRUSHBOX_EXE="$<TARGET_FILE:crushb
 add_dependencies(test_scene crushbox)
 crushbox_test(test_determinism)
 crushbox_test(test_particle_stress)
+crushbox_test(test_time_step)

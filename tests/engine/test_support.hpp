@@ -26,18 +26,11 @@ inline Wall plane(const Vec3& point, const Vec3& normal, double friction = 0.0,
   return w;
 }
 
-// One step that keeps per-contact records for contacts(), whatever the engine's switch:
-// record_next_step() + step(), else step(true), else a plain step() (every step records).
-template <class S>
-auto step_recording(S& s, int) -> decltype(s.record_next_step(), void()) {
+// One step that keeps per-contact records for contacts().
+inline void step_recording(Simulation& s) {
   s.record_next_step();
   s.step();
 }
-template <class S>
-auto step_recording(S& s, long) -> decltype(s.step(true), void()) { s.step(true); }
-template <class S>
-void step_recording(S& s, ...) { s.step(); }
-inline void step_recording(Simulation& s) { step_recording(s, 0); }
 
 // Accessors by id: the engine re-sorts particles at every neighbour rebuild.
 inline std::int64_t idx(const Simulation& s, ParticleId id) { return s.particles.index_of(id); }
