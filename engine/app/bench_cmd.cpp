@@ -27,6 +27,7 @@ constexpr double kDensity = 2650.0;   // [kg/m³]
 constexpr double kDt = 1.0e-7;        // [s]
 constexpr double kRate = 1.0;         // pure-shear strain rate [1/s]
 constexpr double kEtaN = 1.085e6;     // peers' damping: η·m* per unit velocity [1/s]
+constexpr double kPeerSkin = 5.0e-4;  // the peers' neighbour skin [m]
 
 struct Packing {
   Vec3 lo, hi;
@@ -50,7 +51,8 @@ ContactParams bench_contact() {
 
 // Sets up the benchmark system on a packing, with the affine velocity field of the
 // deformation: vx = −rate·(x − xc), vy = +rate·(y − yc).
-void setup(Simulation& s, const Packing& pk, const ContactParams& cp, double dt, double alpha) {
+void setup(Simulation& s, const Packing& pk, const ContactParams& cp, double dt, double alpha,
+           double skin = kPeerSkin) {
   s = Simulation{};
   s.domain.periodic = {true, true, true};
   s.domain.lo0 = pk.lo;
@@ -67,7 +69,7 @@ void setup(Simulation& s, const Packing& pk, const ContactParams& cp, double dt,
   }
   s.params.contact = cp;
   s.params.dt = dt;
-  s.params.skin = 5.0e-4;  // the peers' neighbour skin [m]
+  s.params.skin = skin;
   s.params.local_damping = alpha;
   s.params.record_contacts = false;  // contact records are output work, not part of the step
   s.init();
@@ -180,10 +182,10 @@ Packing read_packing(const std::string& path) {
 
 int timed_steps(std::size_t n) { return n <= 4000 ? 5000 : (n <= 30000 ? 1500 : std::max(200, static_cast<int>(5e7 / n))); }
 
-void run_case(const Packing& pk, int threads, int repeats, int steps_override) {
+void run_case(const Packing& pk, int threads, int repeats, int steps_override, double skin) {
   omp_set_num_threads(threads);
   Simulation s;
-  setup(s, pk, bench_contact(), kDt, 0.0);
+  setup(s, pk, bench_contact(), kDt, 0.0, skin);
   s.run(500);  // untimed warm-up: rebuilds contact history
   const double z0 = mean_coordination(s);
   const int nrun = steps_override > 0 ? steps_override : timed_steps(pk.x.size());
@@ -198,9 +200,9 @@ void run_case(const Packing& pk, int threads, int repeats, int steps_override) {
   std::sort(rates.begin(), rates.end());
   const double med = rates[rates.size() / 2];
   std::printf("crushbox N=%zu threads=%d contacts/particle=%.2f particle-steps/s=%.3g "
-              "(median of %d; min %.3g max %.3g; per-thread %.3g; rebuilds %lld)\n",
+              "(median of %d; min %.3g max %.3g; per-thread %.3g; rebuilds %lld; skin %.2g mm)\n",
               pk.x.size(), threads, 0.5 * (z0 + z1), med, repeats, rates.front(), rates.back(),
-              med / threads, static_cast<long long>(s.rebuild_count()));
+              med / threads, static_cast<long long>(s.rebuild_count()), skin * 1e3);
   std::fflush(stdout);
 }
 
@@ -215,6 +217,7 @@ std::function<int()> add_bench_command(CLI::App& app) {
     int repeats = 3;
     int steps = 0;
     unsigned seed = 4242;
+    double skin_mm = kPeerSkin * 1e3;
   };
   auto o = std::make_shared<Opts>();
   sub->add_option("--sizes", o->sizes, "particle counts of self-built packings")->check(CLI::PositiveNumber);
@@ -224,6 +227,8 @@ std::function<int()> add_bench_command(CLI::App& app) {
   sub->add_option("--repeats", o->repeats, "timed windows per case (median reported)")->check(CLI::PositiveNumber);
   sub->add_option("--steps", o->steps, "timed steps per window (default: 5000 for N<=4000, 1500 for N<=30000)");
   sub->add_option("--seed", o->seed, "seed of the self-built packing");
+  sub->add_option("--skin-mm", o->skin_mm, "neighbour skin [mm] (default: the peers' 0.5)")
+      ->check(CLI::PositiveNumber);
   return [sub, o]() {
     if (!sub->parsed()) return -1;
     std::vector<Packing> cases;
@@ -240,7 +245,7 @@ std::function<int()> add_bench_command(CLI::App& app) {
       }
     }
     for (const auto& pk : cases)
-      for (int t : o->threads) run_case(pk, t, o->repeats, o->steps);
+      for (int t : o->threads) run_case(pk, t, o->repeats, o->steps, o->skin_mm * 1e-3);
     return 0;
   };
 }
