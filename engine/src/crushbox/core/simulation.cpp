@@ -591,15 +591,15 @@ void Simulation::compute_wall_forces_and_gather() {
     particles.stress[i] = s;
   }
 
-  // Wall loads: serial, in particle order (fixed summation order).
+  // Wall loads: serial, in particle order (fixed summation order); over the wall
+  // candidates only, which are stored in particle order.
   for (Wall& wl : walls) { wl.force.setZero(); wl.moment.setZero(); }
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c) {
-      if (!wc_touch_[c]) continue;
-      Wall& wl = walls[wc_wall_[c]];
-      wl.force -= wc_f_[c];
-      wl.moment += (wc_point_[c] - wl.centre).cross(-wc_f_[c]) - wc_m_[c];
-    }
+  for (std::size_t c = 0; c < wc_wall_.size(); ++c) {
+    if (!wc_touch_[c]) continue;
+    Wall& wl = walls[wc_wall_[c]];
+    wl.force -= wc_f_[c];
+    wl.moment += (wc_point_[c] - wl.centre).cross(-wc_f_[c]) - wc_m_[c];
+  }
 }
 
 // ---------------------------------------------------------------- integration

@@ -45,8 +45,4 @@ struct Lane3 {
   }
 };
 
-// Mixed arithmetic with Eigen vectors, for callers outside the kernel.
-inline Vec3& operator+=(Vec3& v, const Lane3& l) { return v += Vec3(l); }
-inline Vec3& operator-=(Vec3& v, const Lane3& l) { return v -= Vec3(l); }
-
 }  // namespace crushbox
