@@ -246,6 +246,38 @@ TEST_P(NeighbourVsBruteForce, ManyStepsWithRebuilds) {
   report((std::string(c.name) + " rebuilds in 1000 steps").c_str(), static_cast<double>(s.rebuild_count()), 0.0);
 }
 
+// Growing radii (fragments expand after a crush): particles at rest whose radii grow by
+// 40 % over 1000 steps, with no call that forces a rebuild. The growth must use up the
+// skin like a displacement; expectation: the touching pairs equal brute force every 50
+// steps, and the list was rebuilt along the way.
+TEST(NeighbourGrowth, GrowingRadiiKeepTheListComplete) {
+  const Packing pk = random_packing(600, 0.3, 4321u);
+  for (const std::array<bool, 3> per : {std::array<bool, 3>{false, false, false}, std::array<bool, 3>{true, true, true}}) {
+    Simulation s;
+    load(s, pk, per);
+    s.params.contact.kn = s.params.contact.ks = 1.0;  // geometry test: no motion to speak of
+    s.params.dt = 1e-6;
+    s.init();
+    const Vec3 len = Vec3::Constant(pk.L);
+    std::vector<double> r0 = s.particles.r;  // by slot at start; grow by id below
+    std::vector<double> r_by_id(s.particles.size());
+    for (std::size_t k = 0; k < s.particles.size(); ++k) r_by_id[s.particles.id[k]] = r0[k];
+    for (int step = 1; step <= 1000; ++step) {
+      const double g = 1.0 + 0.4 * step / 1000.0;
+      for (std::size_t k = 0; k < s.particles.size(); ++k)
+        if (s.particles.id[k] % 2 == 0) s.particles.set_radius(k, g * r_by_id[s.particles.id[k]]);
+      if (step % 50 == 0) {
+        const Snapshot sn = snapshot(s);
+        step_recording(s);
+        expect_same_pairs(engine_pairs(s), brute_pairs(sn, len, per), per[0] ? "periodic" : "open");
+      } else {
+        s.step();
+      }
+    }
+    EXPECT_GT(s.rebuild_count(), 2);
+  }
+}
+
 // ---------------------------------------------------------------- history across rebuilds
 
 // A dense periodic packing (300 spheres) with soft springs (kn = ks = 20 N/m), μ = 0.5,

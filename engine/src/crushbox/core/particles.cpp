@@ -38,6 +38,12 @@ void Particles::add_with_id(ParticleId pid, const ParticleInit& p) {
   fixed.push_back(p.fixed ? 1 : 0);
 }
 
+void Particles::set_radius(std::size_t k, double radius) {
+  if (!(radius > 0.0)) throw std::invalid_argument("particle radius must be > 0");
+  r[k] = radius;
+  if (!fixed[k]) inv_i[k] = 1.0 / (mass_scale[k] * 0.4 * m[k] * radius * radius);
+}
+
 template <class T>
 static void swap_pop(std::vector<T>& a, std::size_t k) {
   a[k] = a.back();

@@ -44,6 +44,10 @@ class Particles {
   }
   ParticleId next_id() const { return static_cast<ParticleId>(slot_.size()); }
 
+  // Changes the radius of slot k (a growing fragment), keeping its mass: the inverse
+  // inertia follows the new radius. The neighbour list sees the growth by itself.
+  void set_radius(std::size_t k, double radius);
+
   // Reorders all fields by a permutation: new slot k holds old slot order[k].
   void permute(const std::vector<std::uint32_t>& order);
 

@@ -140,13 +140,19 @@ bool Simulation::needs_rebuild() const {
 #pragma omp parallel for schedule(static) reduction(max : max_p2)
   for (std::size_t k = 0; k < n; ++k) max_p2 = std::max(max_p2, (x[k] - xb[k]).squaredNorm());
   const double max_p = std::sqrt(max_p2);
+  // Radii that grew since the build (fragments) use up the skin like a displacement.
+  double max_dr = 0.0;
+  const double* r = particles.r.data();
+  const double* rb = r_build_.data();
+#pragma omp parallel for schedule(static) reduction(max : max_dr)
+  for (std::size_t k = 0; k < n; ++k) max_dr = std::max(max_dr, r[k] - rb[k]);
   double max_w = 0.0;
   for (std::size_t k = 0; k < walls.size(); ++k)
     max_w = std::max(max_w, (walls[k].centre - wall_build_[k]).norm());
   // Pairs: each side moved at most max_p, and a periodic image at most by the change in
   // box length. Walls: particle and wall together within the full skin.
   const double box_change = (domain.length(time_) - box_build_).cwiseAbs().maxCoeff();
-  return 2.0 * max_p + box_change > params.skin || max_p + max_w > params.skin;
+  return 2.0 * (max_p + max_dr) + box_change > params.skin || max_p + max_dr + max_w > params.skin;
 }
 
 void Simulation::wrap_periodic() {
@@ -300,7 +306,7 @@ void Simulation::build_pairs() {
   for (auto* a : {&pair_i_, &pair_j_}) a->resize(np);
   for (auto* a : {&pair_sx_, &pair_sy_, &pair_sz_}) a->resize(np);
   for (auto* a : {&hfx_, &hfy_, &hfz_, &hmx_, &hmy_, &hmz_}) a->assign(np, 0.0);
-  for (auto* a : {&pair_damp_n_, &pair_damp_s_, &pair_reff_}) a->resize(np);
+  for (auto* a : {&pair_damp_n_, &pair_damp_s_}) a->resize(np);
   for (auto* a : {&pfx_, &pfy_, &pfz_, &ptx_, &pty_, &ptz_, &pqx_, &pqy_, &pqz_, &psxx_, &psyy_, &pszz_,
                   &psyz_, &psxz_, &psxy_, &phalf_, &pnx_, &pny_, &pnz_, &pcx_, &pcy_, &pcz_, &pmx_,
                   &pmy_, &pmz_})
@@ -317,7 +323,6 @@ void Simulation::build_pairs() {
       const double m_eff = effective(particles.m[i], particles.m[j]);
       pair_damp_n_[p] = dashpot_coefficient(params.contact.beta_n, m_eff, params.contact.kn);
       pair_damp_s_[p] = dashpot_coefficient(params.contact.beta_s, m_eff, params.contact.ks);
-      pair_reff_[p] = effective(r[i], r[j]);
       const ParticleId a = id[i], b = id[j];
       if (const HistoryEntry* e = find_entry(archive_, std::min(a, b), std::max(a, b))) {
         const double sgn = a < b ? 1.0 : -1.0;
@@ -379,6 +384,7 @@ void Simulation::rebuild() {
   archive_.clear();
   archived_ = false;
   x_build_ = particles.x;
+  r_build_ = particles.r;
   wall_build_.resize(walls.size());
   for (std::size_t k = 0; k < walls.size(); ++k) wall_build_[k] = walls[k].centre;
   box_build_ = domain.length(time_);
@@ -401,7 +407,7 @@ struct PairKernelArgs {
   const double *x, *v, *w, *r;
   const std::uint32_t *pi, *pj;
   const std::int32_t *sx, *sy, *sz;
-  const double *dn, *ds, *re;
+  const double *dn, *ds;
   double *hfx, *hfy, *hfz, *hmx, *hmy, *hmz;
   double *fx, *fy, *fz, *tx, *ty, *tz, *qx, *qy, *qz;  // force on i, torque on i, torque on j
   double *sxx, *syy, *szz, *syz, *sxz, *sxy, *half;  // sym(n ⊗ F), δ/2
@@ -419,7 +425,7 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
   const std::uint32_t* __restrict pi = a.pi;
   const std::uint32_t* __restrict pj = a.pj;
   const std::int32_t *__restrict sx = a.sx, *__restrict sy = a.sy, *__restrict sz = a.sz;
-  const double *__restrict dn = a.dn, *__restrict ds = a.ds, *__restrict re = a.re;
+  const double *__restrict dn = a.dn, *__restrict ds = a.ds;
   double *__restrict hfx = a.hfx, *__restrict hfy = a.hfy, *__restrict hfz = a.hfz;
   double *__restrict hmx = a.hmx, *__restrict hmy = a.hmy, *__restrict hmz = a.hmz;
   double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz;
@@ -453,7 +459,7 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
     const Lane3 wj(w[j3], w[j3 + 1], w[j3 + 2]);
     k.v_rel = (vj - wj.cross(aj * k.n)) - (vi + wi.cross(ai * k.n));
     k.w_rel = wj - wi;
-    k.r_eff = re[p];
+    k.r_eff = effective(ri, rj);  // from the current radii: fragments grow between rebuilds
     ContactHistory h;
     h.shear_force = Lane3(hfx[p], hfy[p], hfz[p]);
     h.rolling_moment = Lane3(hmx[p], hmy[p], hmz[p]);
@@ -505,7 +511,7 @@ void Simulation::compute_pair_forces(bool record) {
   const std::uint32_t* __restrict pi = pair_i_.data();
   const std::uint32_t* __restrict pj = pair_j_.data();
   const std::int32_t *__restrict sx = pair_sx_.data(), *__restrict sy = pair_sy_.data(), *__restrict sz = pair_sz_.data();
-  const double *__restrict dn = pair_damp_n_.data(), *__restrict ds = pair_damp_s_.data(), *__restrict re = pair_reff_.data();
+  const double *__restrict dn = pair_damp_n_.data(), *__restrict ds = pair_damp_s_.data();
   double *__restrict hfx = hfx_.data(), *__restrict hfy = hfy_.data(), *__restrict hfz = hfz_.data();
   double *__restrict hmx = hmx_.data(), *__restrict hmy = hmy_.data(), *__restrict hmz = hmz_.data();
   std::uint32_t* __restrict touch = pair_touch_.data();
@@ -514,7 +520,7 @@ void Simulation::compute_pair_forces(bool record) {
   for (std::size_t b = 0; b < np; b += 256) {
     const int e = static_cast<int>(std::min(np, b + 256) - b);
     auto at = [b](std::vector<double>& v) { return v.data() + b; };
-    PairKernelArgs k{x, v, w, r, pi + b, pj + b, sx + b, sy + b, sz + b, dn + b, ds + b, re + b,
+    PairKernelArgs k{x, v, w, r, pi + b, pj + b, sx + b, sy + b, sz + b, dn + b, ds + b,
                      hfx + b, hfy + b, hfz + b, hmx + b, hmy + b, hmz + b,
                      at(pfx_), at(pfy_), at(pfz_), at(ptx_), at(pty_), at(ptz_), at(pqx_), at(pqy_), at(pqz_),
                      at(psxx_), at(psyy_), at(pszz_), at(psyz_), at(psxz_), at(psxy_), at(phalf_),

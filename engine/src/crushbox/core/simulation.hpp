@@ -127,8 +127,9 @@ class Simulation {
   std::vector<std::int32_t> pair_sx_, pair_sy_, pair_sz_;  // periodic image of j, in box lengths (32-bit: same lane width as the pair indices in the vector loop)
   // contact history: shear spring force and rolling moment on i [N], [N·m]
   std::vector<double> hfx_, hfy_, hfz_, hmx_, hmy_, hmz_;
-  // per-pair constants cached at rebuild: dashpot coefficients [N·s/m], R̄ [m]
-  std::vector<double> pair_damp_n_, pair_damp_s_, pair_reff_;
+  // per-pair constants cached at rebuild: dashpot coefficients [N·s/m] (masses do not
+  // change between rebuilds; radii may, so R̄ is computed in the kernel)
+  std::vector<double> pair_damp_n_, pair_damp_s_;
   // Per-step results by pair p, exact zeros for pairs not touching: force on i [N] (j gets
   // −F), torque on i and on j (lever arm × force + rolling moment) [N·m], sym(n ⊗ F) [N]
   // (times a_i, a_j it is the stress·volume of i, j: (x_c − x_i) ⊗ F = a_i·n ⊗ F and
@@ -153,6 +154,7 @@ class Simulation {
 
   // state at the last rebuild, for the skin criterion
   std::vector<Vec3> x_build_;
+  std::vector<double> r_build_;
   std::vector<Vec3> wall_build_;
   Vec3 box_build_ = Vec3::Zero();
 
