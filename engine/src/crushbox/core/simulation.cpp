@@ -32,6 +32,12 @@ const Simulation::HistoryEntry* find_entry(const std::vector<Simulation::History
 
 inline int sign_component(double x) { return (x > 0.0) - (x < 0.0); }
 
+// Periodic image of a pair's second member, −1, 0 or +1 box lengths per axis, packed as
+// two bits per axis (value + 1) into one 32-bit word: fewer bytes per pair in the kernel.
+std::int32_t encode_shift(const std::array<std::int8_t, 3>& s) {
+  return (s[0] + 1) | ((s[1] + 1) << 2) | ((s[2] + 1) << 4);
+}
+
 }  // namespace
 
 void Simulation::init() {
@@ -304,7 +310,7 @@ void Simulation::build_pairs() {
   for (std::size_t i = 0; i < n; ++i) pair_off_[i + 1] += pair_off_[i];
   const std::size_t np = pair_off_[n];
   for (auto* a : {&pair_i_, &pair_j_}) a->resize(np);
-  for (auto* a : {&pair_sx_, &pair_sy_, &pair_sz_}) a->resize(np);
+  pair_shift_.resize(np);
   for (auto* a : {&hfx_, &hfy_, &hfz_, &hmx_, &hmy_, &hmz_}) a->assign(np, 0.0);
   for (auto* a : {&pair_damp_n_, &pair_damp_s_}) a->resize(np);
   for (auto* a : {&pfx_, &pfy_, &pfz_, &ptx_, &pty_, &ptz_, &pqx_, &pqy_, &pqz_, &psxx_, &psyy_, &pszz_,
@@ -319,7 +325,7 @@ void Simulation::build_pairs() {
     visit(i, [&](std::uint32_t j, const std::array<std::int8_t, 3>& s) {
       pair_i_[p] = static_cast<std::uint32_t>(i);
       pair_j_[p] = j;
-      pair_sx_[p] = s[0]; pair_sy_[p] = s[1]; pair_sz_[p] = s[2];
+      pair_shift_[p] = encode_shift(s);
       const double m_eff = effective(particles.m[i], particles.m[j]);
       pair_damp_n_[p] = dashpot_coefficient(params.contact.beta_n, m_eff, params.contact.kn);
       pair_damp_s_[p] = dashpot_coefficient(params.contact.beta_s, m_eff, params.contact.ks);
@@ -406,7 +412,7 @@ ContactHistory Simulation::pair_history_at(std::size_t p) const {
 struct PairKernelArgs {
   const double *x, *v, *w, *r;
   const std::uint32_t *pi, *pj;
-  const std::int32_t *sx, *sy, *sz;
+  const std::int32_t* shift;
   const double *dn, *ds;
   double *hfx, *hfy, *hfz, *hmx, *hmy, *hmz;
   double *fx, *fy, *fz, *tx, *ty, *tz, *qx, *qy, *qz;  // force on i, torque on i, torque on j
@@ -424,7 +430,7 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
   const double* __restrict r = a.r;
   const std::uint32_t* __restrict pi = a.pi;
   const std::uint32_t* __restrict pj = a.pj;
-  const std::int32_t *__restrict sx = a.sx, *__restrict sy = a.sy, *__restrict sz = a.sz;
+  const std::int32_t* __restrict shift = a.shift;
   const double *__restrict dn = a.dn, *__restrict ds = a.ds;
   double *__restrict hfx = a.hfx, *__restrict hfy = a.hfy, *__restrict hfz = a.hfz;
   double *__restrict hmx = a.hmx, *__restrict hmy = a.hmy, *__restrict hmz = a.hmz;
@@ -443,7 +449,8 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
   for (int p = 0; p < np; ++p) {
     // signed 32-bit indices: what the hardware gathers take
     const int i = static_cast<int>(pi[p]), j = static_cast<int>(pj[p]), i3 = 3 * i, j3 = 3 * j;
-    const double shx = sx[p], shy = sy[p], shz = sz[p];
+    const std::int32_t code = shift[p];  // two bits per axis, image − 1 in {0, 1, 2}
+    const double shx = (code & 3) - 1, shy = ((code >> 2) & 3) - 1, shz = ((code >> 4) & 3) - 1;
     const Lane3 d(x[j3] + shx * lx - x[i3], x[j3 + 1] + shy * ly - x[i3 + 1], x[j3 + 2] + shz * lz - x[i3 + 2]);
     const double ri = r[i], rj = r[j];
     const double rs = ri + rj;
@@ -510,7 +517,6 @@ void Simulation::compute_pair_forces(bool record) {
   const double* __restrict r = particles.r.data();
   const std::uint32_t* __restrict pi = pair_i_.data();
   const std::uint32_t* __restrict pj = pair_j_.data();
-  const std::int32_t *__restrict sx = pair_sx_.data(), *__restrict sy = pair_sy_.data(), *__restrict sz = pair_sz_.data();
   const double *__restrict dn = pair_damp_n_.data(), *__restrict ds = pair_damp_s_.data();
   double *__restrict hfx = hfx_.data(), *__restrict hfy = hfy_.data(), *__restrict hfz = hfz_.data();
   double *__restrict hmx = hmx_.data(), *__restrict hmy = hmy_.data(), *__restrict hmz = hmz_.data();
@@ -520,7 +526,7 @@ void Simulation::compute_pair_forces(bool record) {
   for (std::size_t b = 0; b < np; b += 256) {
     const int e = static_cast<int>(std::min(np, b + 256) - b);
     auto at = [b](std::vector<double>& v) { return v.data() + b; };
-    PairKernelArgs k{x, v, w, r, pi + b, pj + b, sx + b, sy + b, sz + b, dn + b, ds + b,
+    PairKernelArgs k{x, v, w, r, pi + b, pj + b, pair_shift_.data() + b, dn + b, ds + b,
                      hfx + b, hfy + b, hfz + b, hmx + b, hmy + b, hmz + b,
                      at(pfx_), at(pfy_), at(pfz_), at(ptx_), at(pty_), at(ptz_), at(pqx_), at(pqy_), at(pqz_),
                      at(psxx_), at(psyy_), at(pszz_), at(psyz_), at(psxz_), at(psxy_), at(phalf_),

@@ -124,7 +124,9 @@ class Simulation {
   // Half neighbour list, CSR by first particle index i (pair_off_), second index j > i.
   // Flat structure of arrays, so that the pair loop runs over all pairs and vectorises.
   std::vector<std::uint32_t> pair_off_, pair_i_, pair_j_;
-  std::vector<std::int32_t> pair_sx_, pair_sy_, pair_sz_;  // periodic image of j, in box lengths (32-bit: same lane width as the pair indices in the vector loop)
+  // periodic image of j, −1/0/+1 box lengths per axis, two bits per axis (32-bit: the
+  // lane width of the pair indices in the vector loop)
+  std::vector<std::int32_t> pair_shift_;
   // contact history: shear spring force and rolling moment on i [N], [N·m]
   std::vector<double> hfx_, hfy_, hfz_, hmx_, hmy_, hmz_;
   // per-pair constants cached at rebuild: dashpot coefficients [N·s/m] (masses do not
