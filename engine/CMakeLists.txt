@@ -1,8 +1,11 @@
 # crushbox_physics + core: no I/O, testable alone.
+# The shear apparatus (shear/) is protocol only, no file I/O either.
+file(GLOB CRUSHBOX_SHEAR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/crushbox/shear/*.cpp)
 add_library(crushbox_core
   src/crushbox/core/particles.cpp
   src/crushbox/core/wall.cpp
-  src/crushbox/core/simulation.cpp)
+  src/crushbox/core/simulation.cpp
+  ${CRUSHBOX_SHEAR_SOURCES})
 target_include_directories(crushbox_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(crushbox_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 

@@ -3,11 +3,18 @@
 #pragma once
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
 
 namespace crushbox::app {
 
 // Each returns the action to run if its subcommand was chosen.
 std::function<int()> add_scene_command(CLI::App& app);
 std::function<int()> add_bench_command(CLI::App& app);
+std::function<int()> add_prepare_command(CLI::App& app);
+std::function<int()> add_shear_command(CLI::App& app);
+
+// The command line as typed (for provenance), set by main().
+const std::string& command_line();
+void set_command_line(int argc, char** argv);
 
 }  // namespace crushbox::app

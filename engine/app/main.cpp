@@ -1,8 +1,20 @@
 #include <exception>
 #include <iostream>
+#include <string>
 #include <vector>
 
 #include "commands.hpp"
+
+namespace crushbox::app {
+namespace {
+std::string g_command_line;
+}
+const std::string& command_line() { return g_command_line; }
+void set_command_line(int argc, char** argv) {
+  g_command_line.clear();
+  for (int k = 0; k < argc; ++k) g_command_line += (k ? " " : "") + std::string(argv[k]);
+}
+}  // namespace crushbox::app
 
 int main(int argc, char** argv) {
   CLI::App app{"crushbox: discrete element engine for particle crushing in direct shear"};
@@ -10,7 +22,10 @@ int main(int argc, char** argv) {
   std::vector<std::function<int()>> actions = {
       crushbox::app::add_scene_command(app),
       crushbox::app::add_bench_command(app),
+      crushbox::app::add_prepare_command(app),
+      crushbox::app::add_shear_command(app),
   };
+  crushbox::app::set_command_line(argc, argv);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

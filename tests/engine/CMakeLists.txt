@@ -19,3 +19,20 @@ crushbox_test(test_particle_stress)
 crushbox_test(test_time_step)
 crushbox_test(test_crushing)
 crushbox_test(test_fragments)
+# The direct shear apparatus (docs/shear.md): configs, and end-to-end runs of the built
+# binary on a small specimen. The consolidated state is prepared once (a ctest fixture)
+# and shared by the shear tests.
+crushbox_test(test_shear_config crushbox_io)
+target_compile_definitions(test_shear_config PRIVATE CRUSHBOX_EXE="$<TARGET_FILE:crushbox>"
+  CRUSHBOX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(test_shear_config crushbox)
+set(CRUSHBOX_SHEAR_FIXTURE_DIR "${CMAKE_CURRENT_BINARY_DIR}/shear_fixture")
+foreach(t test_shear_prepare test_shear_run)
+  add_executable(${t} ${t}.cpp)
+  target_link_libraries(${t} PRIVATE crushbox_io GTest::gtest_main)
+  target_compile_definitions(${t} PRIVATE CRUSHBOX_EXE="$<TARGET_FILE:crushbox>"
+    CRUSHBOX_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SHEAR_FIXTURE_DIR="${CRUSHBOX_SHEAR_FIXTURE_DIR}")
+  add_dependencies(${t} crushbox)
+endforeach()
+gtest_discover_tests(test_shear_prepare DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_SETUP shear_state TIMEOUT 600)
+gtest_discover_tests(test_shear_run DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED shear_state TIMEOUT 600)

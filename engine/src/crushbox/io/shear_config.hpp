@@ -1,0 +1,34 @@
+// Direct shear run configs (docs/shear.md): a strict YAML file with the unit in every key
+// name (box_width_mm, axial_stress_kPa), converted once into a plain SI ShearConfig.
+// Every error is a ConfigError naming the file, the line and the key path, e.g.
+// "run.yaml:7: specimen.porosity: must be in (0, 1)".
+#pragma once
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+#include <string>
+
+#include "crushbox/shear/config.hpp"
+
+namespace crushbox {
+
+class ConfigError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+struct LoadedShearConfig {
+  shear::ShearConfig cfg;
+  // Every key with its resolved value, in config units (itself a valid run config).
+  nlohmann::ordered_json resolved;
+};
+
+LoadedShearConfig load_shear_config(const std::string& path);
+LoadedShearConfig parse_shear_config(const std::string& text, const std::string& name = "<config>");
+// The resolved config back to SI (for a config stored in a state file).
+LoadedShearConfig shear_config_from_json(const nlohmann::ordered_json& resolved, const std::string& name);
+
+// The sections that decide the consolidated state: a state file made with other values
+// cannot be sheared with this config. Returns the first differing key path, or empty.
+std::string prepare_mismatch(const nlohmann::ordered_json& a, const nlohmann::ordered_json& b);
+
+}  // namespace crushbox

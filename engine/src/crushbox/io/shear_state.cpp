@@ -1,0 +1,438 @@
+#include "crushbox/io/shear_state.hpp"
+
+#include <ctime>
+#include <sstream>
+#include <stdexcept>
+
+#include "crushbox/io/hdf5.hpp"
+
+namespace crushbox {
+
+using json = nlohmann::ordered_json;
+using namespace crushbox::shear;
+
+namespace {
+
+std::vector<double> flat(const std::vector<Vec3>& v) {
+  std::vector<double> o;
+  o.reserve(3 * v.size());
+  for (const Vec3& x : v) o.insert(o.end(), {x.x(), x.y(), x.z()});
+  return o;
+}
+std::vector<Vec3> unflat(const h5::Array<double>& a) {
+  std::vector<Vec3> o(a.rows());
+  for (std::size_t k = 0; k < a.rows(); ++k) o[k] = Vec3(a(k, 0), a(k, 1), a(k, 2));
+  return o;
+}
+
+void write_header(h5::Group& root, const char* format, const json& config) {
+  root.set_attr("format", format);
+  root.set_attr("format_version", std::int64_t{1});
+  root.set_attr("crushbox_version", CRUSHBOX_VERSION);
+  root.set_attr("crushbox_git_commit", CRUSHBOX_GIT_COMMIT);
+  root.set_attr("units", "SI: m, kg, s, N, N*m, Pa (config: units in the key names)");
+  root.set_attr("config", config.dump());
+  root.set_attr("seed", static_cast<std::int64_t>(config.value("seed", std::uint64_t{1})));
+}
+
+void write_series(h5::Group& parent, const std::string& name, const std::vector<SeriesRow>& rows) {
+  h5::Group g = parent.create_group(name);
+  auto col = [&](const char* n, auto get) {
+    using T = decltype(get(rows.front()));
+    std::vector<T> v;
+    v.reserve(rows.size());
+    for (const SeriesRow& r : rows) v.push_back(get(r));
+    g.write(n, v);
+  };
+  if (rows.empty()) {
+    g.set_attr("rows", std::int64_t{0});
+    return;
+  }
+  g.set_attr("rows", static_cast<std::int64_t>(rows.size()));
+  col("step", [](const SeriesRow& r) { return r.step; });
+  col("time", [](const SeriesRow& r) { return r.time; });
+  col("stage", [](const SeriesRow& r) { return r.stage; });
+  col("shear_displacement", [](const SeriesRow& r) { return r.displacement; });
+  col("shear_stress_nominal", [](const SeriesRow& r) { return r.tau_nominal; });
+  col("shear_stress_corrected", [](const SeriesRow& r) { return r.tau_corrected; });
+  col("axial_stress", [](const SeriesRow& r) { return r.sigma_axial; });
+  col("height", [](const SeriesRow& r) { return r.height; });
+  col("height_change", [](const SeriesRow& r) { return r.height_change; });
+  col("porosity", [](const SeriesRow& r) { return r.porosity; });
+  col("particle_count", [](const SeriesRow& r) { return r.particles; });
+  col("kinetic_energy", [](const SeriesRow& r) { return r.kinetic_energy; });
+  col("unbalanced_force_ratio", [](const SeriesRow& r) { return r.ufr; });
+  col("coordination", [](const SeriesRow& r) { return r.coordination; });
+  col("inertial_number", [](const SeriesRow& r) { return r.inertial_number; });
+  col("platen_contacts", [](const SeriesRow& r) { return r.platen_contacts; });
+  col("outside", [](const SeriesRow& r) { return r.outside; });
+  std::vector<std::int64_t> cr;
+  for (const SeriesRow& r : rows) cr.insert(cr.end(), r.crush, r.crush + 4);
+  g.write_rows("crush_events", cr, 4);
+}
+
+std::vector<SeriesRow> read_series(const h5::Group& parent, const std::string& name) {
+  std::vector<SeriesRow> rows;
+  const h5::Group g = parent.group(name);
+  const auto n = static_cast<std::size_t>(g.attr_int64("rows"));
+  if (n == 0) return rows;
+  rows.resize(n);
+  auto d = [&](const char* c) { return g.read<double>(c).data; };
+  auto i = [&](const char* c) { return g.read<std::int64_t>(c).data; };
+  const auto step = i("step"), pc = i("particle_count"), plc = i("platen_contacts"), out = i("outside");
+  const auto stage = g.read<std::int32_t>("stage").data;
+  const auto t = d("time"), u = d("shear_displacement"), tn = d("shear_stress_nominal"),
+             tc = d("shear_stress_corrected"), sa = d("axial_stress"), h = d("height"), dh = d("height_change"),
+             po = d("porosity"), ke = d("kinetic_energy"), ufr = d("unbalanced_force_ratio"), z = d("coordination"),
+             in = d("inertial_number");
+  const auto cr = g.read<std::int64_t>("crush_events").data;
+  for (std::size_t k = 0; k < n; ++k) {
+    SeriesRow& r = rows[k];
+    r.step = step[k]; r.time = t[k]; r.stage = stage[k]; r.displacement = u[k]; r.tau_nominal = tn[k];
+    r.tau_corrected = tc[k]; r.sigma_axial = sa[k]; r.height = h[k]; r.height_change = dh[k]; r.porosity = po[k];
+    r.particles = pc[k]; r.kinetic_energy = ke[k]; r.ufr = ufr[k]; r.coordination = z[k]; r.inertial_number = in[k];
+    r.platen_contacts = plc[k]; r.outside = out[k];
+    for (int c = 0; c < 4; ++c) r.crush[c] = cr[4 * k + c];
+  }
+  return rows;
+}
+
+std::string index_name(std::size_t k) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%03zu", k);
+  return buf;
+}
+
+void write_snapshot_particles(h5::Group& g, const std::vector<ParticleId>& id, const std::vector<Vec3>& x,
+                              const std::vector<double>& r, const std::vector<std::int32_t>& gen) {
+  g.write("id", id);
+  g.write_rows("x", flat(x), 3);
+  g.write("r", r);
+  g.write("generation", gen);
+}
+
+void write_snapshots(h5::Group& root, const std::vector<Snapshot>& snaps) {
+  h5::Group sg = root.create_group("snapshots");
+  sg.set_attr("count", static_cast<std::int64_t>(snaps.size()));
+  for (std::size_t k = 0; k < snaps.size(); ++k) {
+    const Snapshot& s = snaps[k];
+    h5::Group g = sg.create_group(index_name(k));
+    g.set_attr("target_displacement", s.target);
+    g.set_attr("step", s.step);
+    g.set_attr("shear_displacement", s.displacement);
+    h5::Group cg = g.create_group("contacts");
+    std::vector<std::int64_t> ci, cj;
+    std::vector<std::int32_t> cw;
+    std::vector<double> pt, nr, fn, ft, mo, ov;
+    for (const ContactRecord& c : s.contacts) {
+      ci.push_back(c.id_i); cj.push_back(c.id_j); cw.push_back(c.wall);
+      for (int a = 0; a < 3; ++a) {
+        pt.push_back(c.point[a]); nr.push_back(c.normal[a]); ft.push_back(c.ft[a]); mo.push_back(c.moment[a]);
+      }
+      fn.push_back(c.fn); ov.push_back(c.overlap);
+    }
+    cg.write("id_i", ci); cg.write("id_j", cj); cg.write("wall", cw);
+    cg.write_rows("point", pt, 3); cg.write_rows("normal", nr, 3); cg.write("fn", fn);
+    cg.write_rows("ft", ft, 3); cg.write_rows("moment", mo, 3); cg.write("overlap", ov);
+    h5::Group pg = g.create_group("particles");
+    write_snapshot_particles(pg, s.id, s.x, s.r, s.generation);
+  }
+}
+
+std::vector<Snapshot> read_snapshots(const h5::Group& root) {
+  std::vector<Snapshot> out;
+  const h5::Group sg = root.group("snapshots");
+  const auto n = static_cast<std::size_t>(sg.attr_int64("count"));
+  for (std::size_t k = 0; k < n; ++k) {
+    const h5::Group g = sg.group(index_name(k));
+    Snapshot s;
+    s.target = g.attr_double("target_displacement");
+    s.step = g.attr_int64("step");
+    s.displacement = g.attr_double("shear_displacement");
+    const h5::Group cg = g.group("contacts");
+    const auto ci = cg.read<std::int64_t>("id_i").data, cj = cg.read<std::int64_t>("id_j").data;
+    const auto cw = cg.read<std::int32_t>("wall").data;
+    const auto pt = unflat(cg.read<double>("point")), nr = unflat(cg.read<double>("normal")),
+               ft = unflat(cg.read<double>("ft")), mo = unflat(cg.read<double>("moment"));
+    const auto fn = cg.read<double>("fn").data, ov = cg.read<double>("overlap").data;
+    for (std::size_t c = 0; c < ci.size(); ++c) {
+      ContactRecord r;
+      r.id_i = ci[c]; r.id_j = cj[c]; r.wall = cw[c]; r.point = pt[c]; r.normal = nr[c]; r.fn = fn[c];
+      r.ft = ft[c]; r.moment = mo[c]; r.overlap = ov[c];
+      s.contacts.push_back(r);
+    }
+    const h5::Group pg = g.group("particles");
+    s.id = pg.read<std::int64_t>("id").data;
+    s.x = unflat(pg.read<double>("x"));
+    s.r = pg.read<double>("r").data;
+    s.generation = pg.read<std::int32_t>("generation").data;
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
+void write_summary(h5::Group& root, const Apparatus& a) {
+  h5::Group c = root.create_group("consolidation");
+  const ConsolidationSummary& s = a.consolidation;
+  c.set_attr("steps", s.steps);
+  c.set_attr("time", s.time);
+  c.set_attr("porosity", s.porosity);
+  c.set_attr("coordination", s.coordination);
+  c.set_attr("unbalanced_force_ratio", s.ufr);
+  c.set_attr("axial_stress", s.sigma_axial);
+  c.set_attr("height", s.height);
+  c.set_attr("particles", s.particles);
+  c.set_attr("target_porosity", a.cfg.porosity);
+  c.set_attr("loose_height", a.loose_height());
+  if (!a.gradation.size.empty()) {
+    h5::Group g = root.create_group("gradation");
+    g.write("size", a.gradation.size);
+    g.write("target_passing", a.gradation.target_passing);
+    g.write("generated_passing", a.gradation.generated_passing);
+  }
+}
+
+}  // namespace
+
+std::string utc_now() {
+  char when[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  return when;
+}
+
+void write_shear_state(h5::Group& root, const Apparatus& a, const json& config,
+                       const std::vector<Simulation::HistoryEntry>& history) {
+  write_header(root, "crushbox.shear_state", config);
+  const Simulation& sim = a.sim;
+  h5::Group st = root.create_group("state");
+  st.set_attr("step", sim.step_count());
+  st.set_attr("time", sim.time());
+  st.set_attr("dt", sim.params.dt);
+  st.set_attr("skin", sim.params.skin);
+  st.set_attr("stage", static_cast<std::int64_t>(a.stage));
+  st.set_attr("stage_name", stage_name(a.stage));
+  st.set_attr("stage_start_step", a.stage_start_step);
+  st.set_attr("platen_contacts", a.platen_contacts);
+  st.set_attr("servo_integral_velocity", a.servo_integral_velocity);
+  st.set_attr("shear_start_height", a.shear_start_height);
+  st.set_attr("shear_start_step", a.shear_start_step);
+  st.set_attr("loose_height", a.loose_height());
+  st.set_attr("servo_sum_dev", a.servo.sum_dev);
+  st.set_attr("servo_sum_abs", a.servo.sum_abs);
+  st.set_attr("servo_max_abs", a.servo.max_abs);
+  st.set_attr("servo_count", a.servo.count);
+  std::ostringstream rs;
+  rs << a.rng;
+  st.set_attr("rng_mt19937_64", rs.str());
+  st.write("crush_events", std::vector<std::int64_t>(a.crush, a.crush + 4));
+
+  const Particles& P = sim.particles;  // storage order, not id order: the order matters
+  h5::Group pg = st.create_group("particles");
+  pg.write("id", P.id);
+  pg.write("parent", P.parent);
+  pg.write("generation", P.generation);
+  pg.write_rows("x", flat(P.x), 3);
+  pg.write_rows("v", flat(P.v), 3);
+  pg.write_rows("w", flat(P.w), 3);
+  pg.write_rows("f", flat(P.f), 3);
+  pg.write_rows("t", flat(P.t), 3);
+  std::vector<double> s;
+  for (const Sym3& x : P.stress) s.insert(s.end(), {x.xx, x.yy, x.zz, x.yz, x.xz, x.xy});
+  pg.write_rows("stress", s, 6);
+  pg.write("r", P.r);
+  pg.write("m", P.m);
+  pg.write("inv_m", P.inv_m);
+  pg.write("inv_i", P.inv_i);
+  pg.write("mass_scale", P.mass_scale);
+  pg.write("fixed", P.fixed);
+
+  h5::Group hg = st.create_group("history");
+  std::vector<std::int64_t> ha, hb;
+  std::vector<double> hf, hm;
+  for (const auto& e : history) {
+    ha.push_back(e.a);
+    hb.push_back(e.b);
+    hf.insert(hf.end(), {e.h.shear_force.x(), e.h.shear_force.y(), e.h.shear_force.z()});
+    hm.insert(hm.end(), {e.h.rolling_moment.x(), e.h.rolling_moment.y(), e.h.rolling_moment.z()});
+  }
+  hg.write("a", ha);
+  hg.write("b", hb);
+  hg.write_rows("shear_force", hf, 3);
+  hg.write_rows("rolling_moment", hm, 3);
+
+  h5::Group wg = st.create_group("walls");
+  std::vector<std::string> names;
+  std::vector<Vec3> c, n, u, v, vel, f, m;
+  std::vector<double> hu, hv, mu, mur;
+  for (const Wall& w : sim.walls) {
+    names.push_back(w.name); c.push_back(w.centre); n.push_back(w.normal); u.push_back(w.u); v.push_back(w.v);
+    vel.push_back(w.velocity); f.push_back(w.force); m.push_back(w.moment);
+    hu.push_back(w.half_u); hv.push_back(w.half_v); mu.push_back(w.friction); mur.push_back(w.rolling_friction);
+  }
+  wg.write_strings("name", names);
+  wg.write_rows("centre", flat(c), 3);
+  wg.write_rows("normal", flat(n), 3);
+  wg.write_rows("u", flat(u), 3);
+  wg.write_rows("v", flat(v), 3);
+  wg.write("half_u", hu);
+  wg.write("half_v", hv);
+  wg.write_rows("velocity", flat(vel), 3);
+  wg.write_rows("force", flat(f), 3);
+  wg.write_rows("moment", flat(m), 3);
+  wg.write("friction", mu);
+  wg.write("rolling_friction", mur);
+
+  write_summary(root, a);
+  write_series(root, "prepare_series", a.prepare_series);
+  write_series(root, "series", a.shear_series);
+  write_snapshots(root, a.snapshots);
+}
+
+json read_state_config(const std::string& path) {
+  h5::File f = h5::File::open(path);
+  const std::string fmt = f.root().attr_string("format");
+  if (fmt != "crushbox.shear_state") throw std::runtime_error(path + ": not a crushbox shear state file (" + fmt + ")");
+  return json::parse(f.root().attr_string("config"));
+}
+
+void read_shear_state(const std::string& path, Apparatus& a) {
+  h5::File f = h5::File::open(path);
+  const h5::Group& root = f.root();
+  const h5::Group st = root.group("state");
+  Simulation& sim = a.sim;
+
+  // walls exactly as saved (geometry, velocity and the loads of the last step)
+  a.build_walls(st.attr_double("loose_height"));
+  const h5::Group wg = st.group("walls");
+  const auto c = unflat(wg.read<double>("centre")), n = unflat(wg.read<double>("normal")),
+             u = unflat(wg.read<double>("u")), v = unflat(wg.read<double>("v")),
+             vel = unflat(wg.read<double>("velocity")), fo = unflat(wg.read<double>("force")),
+             mo = unflat(wg.read<double>("moment"));
+  const auto hu = wg.read<double>("half_u").data, hv = wg.read<double>("half_v").data;
+  const auto mu = wg.read<double>("friction").data, mur = wg.read<double>("rolling_friction").data;
+  if (c.size() != sim.walls.size()) throw std::runtime_error(path + ": wall count does not match");
+  for (std::size_t k = 0; k < c.size(); ++k) {
+    Wall& w = sim.walls[k];
+    w.centre = c[k]; w.normal = n[k]; w.u = u[k]; w.v = v[k]; w.velocity = vel[k]; w.force = fo[k]; w.moment = mo[k];
+    w.half_u = hu[k]; w.half_v = hv[k]; w.friction = mu[k]; w.rolling_friction = mur[k];
+  }
+
+  // particles in their storage order, every field as saved
+  const h5::Group pg = st.group("particles");
+  const auto id = pg.read<std::int64_t>("id").data, parent = pg.read<std::int64_t>("parent").data;
+  const auto gen = pg.read<std::int32_t>("generation").data;
+  const auto x = unflat(pg.read<double>("x")), vv = unflat(pg.read<double>("v")), w = unflat(pg.read<double>("w")),
+             pf = unflat(pg.read<double>("f")), pt = unflat(pg.read<double>("t"));
+  const auto s = pg.read<double>("stress");
+  const auto r = pg.read<double>("r").data, m = pg.read<double>("m").data, im = pg.read<double>("inv_m").data,
+             ii = pg.read<double>("inv_i").data, ms = pg.read<double>("mass_scale").data;
+  const auto fx = pg.read<std::uint8_t>("fixed").data;
+  sim.particles = Particles{};
+  Particles& P = sim.particles;
+  for (std::size_t k = 0; k < id.size(); ++k) {
+    ParticleInit pi;
+    pi.position = x[k]; pi.velocity = vv[k]; pi.spin = w[k]; pi.radius = r[k]; pi.density = a.cfg.density;
+    pi.fixed = fx[k] != 0; pi.parent = parent[k]; pi.generation = gen[k]; pi.mass_scale = ms[k];
+    P.add_with_id(id[k], pi);
+    P.v[k] = vv[k]; P.w[k] = w[k]; P.f[k] = pf[k]; P.t[k] = pt[k];
+    P.stress[k] = Sym3{s(k, 0), s(k, 1), s(k, 2), s(k, 3), s(k, 4), s(k, 5)};
+    P.m[k] = m[k]; P.inv_m[k] = im[k]; P.inv_i[k] = ii[k];
+  }
+
+  // parameters, clock, history (forces the rebuild the saved run also did)
+  a.set_params(st.attr_double("dt"), st.attr_double("skin"));
+  sim.set_clock(st.attr_int64("step"), st.attr_double("time"));
+  const h5::Group hg = st.group("history");
+  const auto ha = hg.read<std::int64_t>("a").data, hb = hg.read<std::int64_t>("b").data;
+  const auto hf = unflat(hg.read<double>("shear_force")), hm = unflat(hg.read<double>("rolling_moment"));
+  std::vector<Simulation::HistoryEntry> hist(ha.size());
+  for (std::size_t k = 0; k < ha.size(); ++k) {
+    hist[k].a = ha[k];
+    hist[k].b = hb[k];
+    hist[k].h.shear_force = Lane3(hf[k].x(), hf[k].y(), hf[k].z());
+    hist[k].h.rolling_moment = Lane3(hm[k].x(), hm[k].y(), hm[k].z());
+  }
+  sim.set_history(std::move(hist));
+
+  a.stage = static_cast<Stage>(st.attr_int64("stage"));
+  a.apply_stage_params();
+  a.stage_start_step = st.attr_int64("stage_start_step");
+  a.platen_contacts = st.attr_int64("platen_contacts");
+  a.servo_integral_velocity = st.attr_double("servo_integral_velocity");
+  a.shear_start_height = st.attr_double("shear_start_height");
+  a.shear_start_step = st.attr_int64("shear_start_step");
+  a.servo.sum_dev = st.attr_double("servo_sum_dev");
+  a.servo.sum_abs = st.attr_double("servo_sum_abs");
+  a.servo.max_abs = st.attr_double("servo_max_abs");
+  a.servo.count = st.attr_int64("servo_count");
+  std::istringstream rs(st.attr_string("rng_mt19937_64"));
+  rs >> a.rng;
+  const auto cr = st.read<std::int64_t>("crush_events").data;
+  for (int k = 0; k < 4; ++k) a.crush[k] = cr[k];
+
+  const h5::Group cg = root.group("consolidation");
+  ConsolidationSummary& cs = a.consolidation;
+  cs.steps = cg.attr_int64("steps"); cs.time = cg.attr_double("time"); cs.porosity = cg.attr_double("porosity");
+  cs.coordination = cg.attr_double("coordination"); cs.ufr = cg.attr_double("unbalanced_force_ratio");
+  cs.sigma_axial = cg.attr_double("axial_stress"); cs.height = cg.attr_double("height");
+  cs.particles = cg.attr_int64("particles");
+  a.gradation = {};
+  if (root.has("gradation")) {
+    const h5::Group g = root.group("gradation");
+    a.gradation.size = g.read<double>("size").data;
+    a.gradation.target_passing = g.read<double>("target_passing").data;
+    a.gradation.generated_passing = g.read<double>("generated_passing").data;
+  }
+  a.prepare_series = read_series(root, "prepare_series");
+  a.shear_series = read_series(root, "series");
+  a.snapshots = read_snapshots(root);
+}
+
+void write_shear_result(h5::Group& root, const Apparatus& a, const json& config) {
+  write_header(root, "crushbox.shear_result", config);
+  root.set_attr("dt", a.sim.params.dt);
+  root.set_attr("box_width", a.cfg.box_width);
+  root.set_attr("box_height", a.cfg.box_height);
+  write_summary(root, a);
+  h5::Group sv = root.create_group("servo");
+  sv.set_attr("target_axial_stress", a.cfg.axial_stress);
+  sv.set_attr("mean_deviation", a.servo.mean_dev());
+  sv.set_attr("mean_abs_deviation", a.servo.mean_abs());
+  sv.set_attr("max_abs_deviation", a.servo.max_abs);
+  sv.set_attr("steps", a.servo.count);
+  write_series(root, "prepare_series", a.prepare_series);
+  write_series(root, "series", a.shear_series);
+  write_snapshots(root, a.snapshots);
+  const Snapshot fin = [&] {
+    Snapshot s;
+    const auto& P = a.sim.particles;
+    std::vector<std::size_t> order(P.size());
+    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+    std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return P.id[x] < P.id[y]; });
+    for (std::size_t k : order) {
+      s.id.push_back(P.id[k]); s.x.push_back(P.x[k]); s.r.push_back(P.r[k]); s.generation.push_back(P.generation[k]);
+    }
+    return s;
+  }();
+  h5::Group fg = root.create_group("final");
+  fg.set_attr("step", a.sim.step_count());
+  fg.set_attr("shear_displacement", a.displacement());
+  h5::Group pg = fg.create_group("particles");
+  write_snapshot_particles(pg, fin.id, fin.x, fin.r, fin.generation);
+}
+
+void write_provenance(h5::Group& root, const ShearProvenance& p, const std::string& end_utc) {
+  if (!p.enabled) return;
+  h5::Group g = root.create_group("provenance");
+  g.set_attr("command_line", p.command_line);
+  g.set_attr("start_utc", p.start_utc);
+  g.set_attr("end_utc", end_utc);
+  g.set_attr("threads", std::int64_t{p.threads});
+  g.set_attr("crushbox_version", CRUSHBOX_VERSION);
+  g.set_attr("crushbox_git_commit", CRUSHBOX_GIT_COMMIT);
+  if (root.has_attr("config")) g.set_attr("config", root.attr_string("config"));
+  if (root.has_attr("seed")) g.set_attr("seed", root.attr_int64("seed"));
+}
+
+}  // namespace crushbox

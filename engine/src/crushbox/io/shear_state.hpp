@@ -1,0 +1,41 @@
+// State, checkpoint and result files of the direct shear apparatus (layout in
+// docs/shear.md). A state file (the end of `crushbox prepare`, or a checkpoint of either
+// stage) holds everything needed to continue bit for bit: particles in their storage
+// order with every field, contact history by id, walls with their last loads, servo and
+// stage, the generator state, and the series and snapshots so far.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "crushbox/shear/apparatus.hpp"
+
+namespace crushbox {
+
+namespace h5 {
+class Group;
+}
+
+struct ShearProvenance {
+  bool enabled = true;
+  std::string command_line, start_utc;
+  int threads = 0;
+};
+
+std::string utc_now();
+
+// Full state into `root` (root attributes, /state, /consolidation, /gradation, series,
+// snapshots). `history` must be the contact history of the current state (taken right
+// after a forced rebuild request, see docs/shear.md).
+void write_shear_state(h5::Group& root, const shear::Apparatus& a, const nlohmann::ordered_json& config,
+                       const std::vector<Simulation::HistoryEntry>& history);
+// The resolved config stored in a state file.
+nlohmann::ordered_json read_state_config(const std::string& path);
+// Restores a state file into `a` (constructed from the file's config): after this the
+// next step is the one the saved run would have taken.
+void read_shear_state(const std::string& path, shear::Apparatus& a);
+
+// The result of `crushbox shear`.
+void write_shear_result(h5::Group& root, const shear::Apparatus& a, const nlohmann::ordered_json& config);
+void write_provenance(h5::Group& root, const ShearProvenance& p, const std::string& end_utc);
+
+}  // namespace crushbox

@@ -1,0 +1,165 @@
+// The numerical direct shear apparatus of SPEC §2.4 (docs/shear.md): split box walls,
+// flaps, servo-controlled platen, specimen generation, the stage logic (compress →
+// consolidate → shear) and the measurements. No file I/O: io/shear_state.cpp saves and
+// restores everything held here.
+#pragma once
+#include <cstdint>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "crushbox/core/simulation.hpp"
+#include "crushbox/shear/config.hpp"
+
+namespace crushbox::shear {
+
+// Wall indices in Simulation::walls.
+enum WallIndex : int {
+  kBottom = 0,
+  kLowerXm, kLowerXp,  // lower box x-walls, z ∈ [0, H/2], fixed
+  kUpperXm, kUpperXp,  // upper box x-walls, z ∈ [H/2, top], move with the upper box
+  kYm, kYp,            // front/back, full height, spanning the whole travel, fixed
+  kPlaten,             // top platen (normal −z), servo in z, moves with the upper box in x
+  kFlapUpper,          // z = H/2, on the upper box's trailing (−x) wall, extends in −x
+  kFlapLower,          // z = H/2, on the lower box's leading (+x) wall, extends in +x
+  kWallCount
+};
+const char* wall_name(int w);
+
+// compress → consolidate → consolidated (end of `prepare`) → shear → done (end of `shear`).
+enum class Stage : int { compress = 0, consolidate = 1, consolidated = 2, shear = 3, done = 4 };
+const char* stage_name(Stage s);
+
+// One row of the measured series.
+struct SeriesRow {
+  std::int64_t step = 0;
+  double time = 0;             // [s]
+  std::int32_t stage = 0;
+  double displacement = 0;     // shear displacement u [m]
+  double tau_nominal = 0;      // shear force / W² [Pa]
+  double tau_corrected = 0;    // shear force / (W·(W − u)) [Pa]
+  double sigma_axial = 0;      // platen force / W² [Pa]
+  double height = 0;           // platen height above the bottom [m]
+  double height_change = 0;    // height − height at the start of shear [m]
+  double porosity = 0;
+  std::int64_t particles = 0;
+  double kinetic_energy = 0;   // [J]
+  double ufr = 0;              // unbalanced-force ratio (docs/shear.md)
+  double coordination = 0;     // 2·(particle pairs in contact)/N
+  double inertial_number = 0;  // (v/h)·d̄·√(ρ/σ_target), shear stage only
+  std::int64_t platen_contacts = 0;
+  std::int64_t outside = 0;    // particle centres outside the box (must stay 0)
+  std::int64_t crush[4] = {0, 0, 0, 0};  // cumulative crush events by generation 0..3
+};
+
+// A contact and particle snapshot (fabric, SPEC §2.5).
+struct Snapshot {
+  double target = 0;           // requested shear displacement [m]
+  std::int64_t step = 0;
+  double displacement = 0;     // actual [m]
+  std::vector<ContactRecord> contacts;  // canonical order (pairs id_i < id_j, then walls)
+  std::vector<ParticleId> id;
+  std::vector<Vec3> x;
+  std::vector<double> r;
+  std::vector<std::int32_t> generation;
+};
+
+// Summary of the consolidation, fixed at its end.
+struct ConsolidationSummary {
+  std::int64_t steps = 0;      // steps in compress + consolidate
+  double time = 0;             // simulated [s]
+  double porosity = 0, coordination = 0, ufr = 0, sigma_axial = 0, height = 0;
+  std::int64_t particles = 0;
+};
+
+// Platen stress deviation statistics over the shear stage (every step).
+struct ServoStats {
+  double sum_dev = 0, sum_abs = 0, max_abs = 0;  // of (σ − σ_target)/σ_target
+  std::int64_t count = 0;
+  double mean_dev() const { return count ? sum_dev / count : 0.0; }
+  double mean_abs() const { return count ? sum_abs / count : 0.0; }
+};
+
+// Generated size distribution vs the target sieve table (Fig. 4).
+struct GradationReport {
+  std::vector<double> size;            // sieve sizes [m]
+  std::vector<double> target_passing;  // mass fraction [0..1]
+  std::vector<double> generated_passing;
+};
+
+class Apparatus {
+ public:
+  explicit Apparatus(const ShearConfig& cfg);
+
+  ShearConfig cfg;
+  Simulation sim;
+  std::mt19937_64 rng;
+
+  Stage stage = Stage::compress;
+  std::int64_t stage_start_step = 0;
+  std::int64_t platen_contacts = 1;   // N_c of the servo gain, updated at measurements
+  double servo_integral_velocity = 0; // integral part of the platen velocity [m/s]
+  double shear_start_height = 0;      // [m]
+  std::int64_t shear_start_step = 0;
+  ServoStats servo;
+  ConsolidationSummary consolidation;
+  GradationReport gradation;
+  std::vector<SeriesRow> prepare_series, shear_series;
+  std::vector<Snapshot> snapshots;
+  std::int64_t crush[4] = {0, 0, 0, 0};
+
+  // Geometry and derived numbers.
+  double loose_height() const { return loose_height_; }
+  double top() const { return top_; }          // top of the walls [m]
+  double solid_volume() const;                 // Σ V_p [m³]
+  double mean_diameter() const;                // number mean [m]
+  double displacement() const;                 // u [m]
+  double height() const { return sim.walls[kPlaten].centre.z(); }
+  double area() const { return cfg.box_width * cfg.box_width; }
+
+  // Creates the walls (at u = 0, platen at the loose height), the particles, dt and skin;
+  // throws std::runtime_error if the particles cannot be placed.
+  void generate_specimen();
+  // Walls and simulation parameters only (restoring a state fills in the rest).
+  void build_walls(double loose_height);
+  void set_params(double dt, double skin);
+  // Contact friction of the current stage (compression has its own, see ShearConfig).
+  void apply_stage_params();
+
+  // Steps in the current stage target; shear stage totals and snapshot steps.
+  std::int64_t shear_steps_total() const;
+  std::int64_t shear_series_every() const;
+  std::vector<std::int64_t> snapshot_steps() const;  // relative to shear start
+
+  // Sets wall velocities for the coming step (stage logic, servo), then steps.
+  // `record` keeps contact records for a measurement after the step.
+  void advance(bool record);
+  // Measurement after a recorded step.
+  SeriesRow measure(bool need_contacts_records = true);
+  // Unbalanced-force ratio from the last (recorded) step.
+  double unbalanced_force_ratio() const;
+  // Particle centres outside the container (lower ∪ upper box) now.
+  std::int64_t count_outside() const;
+  // Snapshot of the last recorded step.
+  Snapshot snapshot(double target) const;
+  // Number of particle-particle contacts and platen contacts in the last recorded step.
+  void count_contacts(std::int64_t& pairs, std::int64_t& platen) const;
+
+  // Stage transitions (called by the run loop after measurements).
+  void begin_consolidation();
+  void finish_consolidation(const SeriesRow& last);
+  void begin_shear();
+
+  // Blow-up check: non-finite values, a particle faster than instability_speed, a
+  // particle outside every wall. Empty if fine, else the reason.
+  std::string instability() const;
+
+ private:
+  double loose_height_ = 0, top_ = 0;
+  std::vector<double> draw_diameters();
+};
+
+// The canonical contact order used in output (as io/scene.cpp writes frames).
+void canonicalise(std::vector<ContactRecord>& cs);
+
+}  // namespace crushbox::shear

@@ -1,0 +1,168 @@
+// Direct shear run configs (docs/shear.md): defaults, the particle count from the
+// porosity, the gradation, and one test per class of input error (the message names the
+// file, the line and the key path; `crushbox prepare` exits 2 and writes nothing).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include "crushbox/io/shear_config.hpp"
+#include "crushbox/shear/apparatus.hpp"
+
+using namespace crushbox;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_shear_config(text, "run.yaml");
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+std::string source(const std::string& rel) { return std::string(CRUSHBOX_SOURCE_DIR) + "/" + rel; }
+
+}  // namespace
+
+TEST(ShearConfig, DefaultsAreThePapersAndSpecs) {
+  const LoadedShearConfig l = parse_shear_config("seed: 3\n", "run.yaml");
+  const shear::ShearConfig& c = l.cfg;
+  EXPECT_DOUBLE_EQ(c.box_width, 0.088);
+  EXPECT_DOUBLE_EQ(c.box_height, 0.056);
+  EXPECT_DOUBLE_EQ(c.porosity, 0.455);
+  EXPECT_DOUBLE_EQ(c.diameter, 0.005);
+  EXPECT_DOUBLE_EQ(c.axial_stress, 150e3);
+  EXPECT_DOUBLE_EQ(c.contact.kn, 5.5e8);
+  EXPECT_DOUBLE_EQ(c.contact.ks, 5.5e8);
+  EXPECT_DOUBLE_EQ(c.contact.mu, 0.5);
+  EXPECT_DOUBLE_EQ(c.contact.mu_roll, 0.1);
+  EXPECT_DOUBLE_EQ(c.wall_friction, 0.0);
+  EXPECT_DOUBLE_EQ(c.local_damping, 0.7);
+  EXPECT_DOUBLE_EQ(c.dt_safety, 0.3);
+  EXPECT_DOUBLE_EQ(c.shear_velocity, 0.05);
+  EXPECT_DOUBLE_EQ(c.shear_displacement, 0.0176);
+  EXPECT_DOUBLE_EQ(c.ufr_target, 1e-5);
+  ASSERT_EQ(c.snapshots.size(), 3u);
+  EXPECT_NEAR(c.snapshots[1], 0.0088, 1e-15);
+  EXPECT_GE(c.flap_length, 0.020);
+  // The resolved config is itself a valid config giving the same values.
+  const LoadedShearConfig again = shear_config_from_json(l.resolved, "resolved");
+  EXPECT_EQ(again.resolved, l.resolved);
+  EXPECT_EQ(l.resolved["shear"]["velocity_mm_s"], 50.0);
+}
+
+TEST(ShearConfig, PaperSpecimenHas3611Spheres) {
+  const LoadedShearConfig l = load_shear_config(source("config/runs/shear_150kPa.yaml"));
+  shear::Apparatus a(l.cfg);
+  a.generate_specimen();
+  EXPECT_EQ(a.sim.particles.size(), 3611u);
+  // placed without overlap inside the box plan, below the loose height
+  const auto& P = a.sim.particles;
+  for (std::size_t i = 0; i < P.size(); ++i) {
+    EXPECT_LE(std::abs(P.x[i].x()) + P.r[i], 0.044 + 1e-12);
+    EXPECT_GE(P.x[i].z() - P.r[i], 0.0);
+  }
+  double min_gap = 1.0;
+  for (std::size_t i = 0; i < P.size(); ++i)
+    for (std::size_t j = i + 1; j < P.size(); ++j)
+      min_gap = std::min(min_gap, (P.x[i] - P.x[j]).norm() - P.r[i] - P.r[j]);
+  EXPECT_GE(min_gap, 0.0);
+  EXPECT_NEAR(1.0 - a.solid_volume() / (0.088 * 0.088 * a.loose_height()), 0.7, 1e-9);
+}
+
+TEST(ShearConfig, GradationIsHonoured) {
+  const LoadedShearConfig l = load_shear_config(source("config/runs/validation_100kPa.yaml"));
+  shear::Apparatus a(l.cfg);
+  a.generate_specimen();
+  const auto& g = a.gradation;
+  ASSERT_EQ(g.size.size(), 8u);
+  for (std::size_t k = 0; k < g.size.size(); ++k) {
+    std::printf("[measured] sieve %5.1f mm: target %5.1f %%, generated %5.1f %%\n", g.size[k] * 1e3,
+                100 * g.target_passing[k], 100 * g.generated_passing[k]);
+    EXPECT_NEAR(g.generated_passing[k], g.target_passing[k], 0.01);
+  }
+  const double n = 1.0 - a.solid_volume() / (0.5 * 0.5 * 0.3);
+  EXPECT_NEAR(n, 0.46, 0.002);
+  std::printf("[measured] validation specimen: %zu particles, porosity %.4f\n", a.sim.particles.size(), n);
+  EXPECT_GT(a.sim.particles.size(), 5000u);
+}
+
+// ------------------------------------------------------------------ errors name their key
+
+TEST(ShearConfigErrors, UnknownKey) {
+  const std::string e = error_of("box:\n  width_mm: 88\n  hieght_mm: 56\n");
+  EXPECT_NE(e.find("run.yaml:3: box.hieght_mm: unknown key"), std::string::npos) << e;
+}
+
+TEST(ShearConfigErrors, WrongType) {
+  const std::string e = error_of("seed: 1\naxial_stress_kPa: high\n");
+  EXPECT_NE(e.find("run.yaml:2: axial_stress_kPa: expected a number"), std::string::npos) << e;
+  const std::string e2 = error_of("consolidation:\n  max_steps: 1.5\n");
+  EXPECT_NE(e2.find("run.yaml:2: consolidation.max_steps: expected an integer"), std::string::npos) << e2;
+}
+
+TEST(ShearConfigErrors, OutOfRange) {
+  const std::string e = error_of("dynamics:\n  local_damping: 1.2\n");
+  EXPECT_NE(e.find("run.yaml:2: dynamics.local_damping: must be in [0, 1)"), std::string::npos) << e;
+  const std::string e2 = error_of("shear:\n  velocity_mm_s: -5\n");
+  EXPECT_NE(e2.find("run.yaml:2: shear.velocity_mm_s: must be > 0"), std::string::npos) << e2;
+  const std::string e3 = error_of("output:\n  snapshots_mm: [0, 20]\n");
+  EXPECT_NE(e3.find("run.yaml:2: output.snapshots_mm[1]: must be in [0, shear.displacement_mm]"), std::string::npos)
+      << e3;
+}
+
+TEST(ShearConfigErrors, ParticleLargerThanTheBoxAllows) {
+  const std::string e = error_of("specimen:\n  diameter_mm: 20\n");
+  EXPECT_NE(e.find("run.yaml:2: specimen.diameter_mm: particle of 20"), std::string::npos) << e;
+  EXPECT_NE(e.find("larger than the box allows"), std::string::npos) << e;
+}
+
+TEST(ShearConfigErrors, PorosityThatCannotBeReached) {
+  const std::string e = error_of("specimen:\n  porosity: 0.30\n");
+  EXPECT_NE(e.find("run.yaml:2: specimen.porosity: cannot be reached"), std::string::npos) << e;
+  const std::string e2 = error_of("specimen:\n  loose_porosity: 0.5\n");
+  EXPECT_NE(e2.find("run.yaml:2: specimen.loose_porosity: must be >= 0.62"), std::string::npos) << e2;
+}
+
+TEST(ShearConfigErrors, BadGradation) {
+  const std::string e = error_of(
+      "specimen:\n  gradation:\n    - {size_mm: 10, percent_passing: 0}\n    - {size_mm: 12, percent_passing: 90}\n");
+  EXPECT_NE(e.find("specimen.gradation[1].percent_passing: the largest sieve must pass 100 %"), std::string::npos)
+      << e;
+  const std::string e2 = error_of("specimen:\n  diameter_mm: 5\n  gradation:\n    - {size_mm: 10, percent_passing: 0}\n"
+                                  "    - {size_mm: 12, percent_passing: 100}\n");
+  EXPECT_NE(e2.find("specimen.diameter_mm: give either diameter_mm or gradation"), std::string::npos) << e2;
+}
+
+TEST(ShearConfigErrors, YamlSyntaxAndDuplicates) {
+  EXPECT_NE(error_of("box: [1, 2\n").find("YAML syntax error"), std::string::npos);
+  const std::string e = error_of("seed: 1\nseed: 2\n");
+  EXPECT_NE(e.find("seed: duplicate key"), std::string::npos) << e;
+}
+
+TEST(ShearCommand, BadConfigExitsTwoAndWritesNothing) {
+  const fs::path dir = fs::temp_directory_path() / ("crushbox_shear_cfg_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string cfg = (dir / "bad.yaml").string(), out = (dir / "state.h5").string();
+  std::ofstream(cfg) << "seed: 1\nspecimen:\n  porosity: 1.5\n";
+  const std::string cmd = std::string("'") + CRUSHBOX_EXE + "' prepare '" + cfg + "' -o '" + out + "' >'" +
+                          (dir / "log").string() + "' 2>&1";
+  const int st = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(st));
+  EXPECT_EQ(WEXITSTATUS(st), 2);
+  std::ifstream log(dir / "log");
+  const std::string msg((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(msg.find("bad.yaml:3: specimen.porosity: must be in (0, 1)"), std::string::npos) << msg;
+  std::size_t files = 0;
+  for (const auto& e : fs::directory_iterator(dir)) files += e.path().filename() != "bad.yaml" && e.path().filename() != "log";
+  EXPECT_EQ(files, 0u);
+  fs::remove_all(dir);
+}

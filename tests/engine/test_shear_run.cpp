@@ -1,0 +1,137 @@
+// `crushbox shear` on the consolidated smoke specimen (fixture from test_shear_prepare):
+// the servo holds the axial stress (mean deviation < 1 %), no particle leaves the box,
+// provenance is recorded, and a run killed (SIGKILL) and resumed gives the bytes of the
+// uninterrupted run, also across thread counts.
+#include <signal.h>
+
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "crushbox/io/hdf5.hpp"
+#include "shear_test_support.hpp"
+
+using namespace shear_test;
+using namespace crushbox;
+
+namespace {
+
+struct Dir {
+  std::string path;
+  explicit Dir(const std::string& name) : path(fixture(name)) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  std::string operator/(const std::string& n) const { return path + "/" + n; }
+};
+
+}  // namespace
+
+TEST(ShearRun, ServoHoldsStressAndNoParticleIsLost) {
+  const Dir d("run_servo");
+  const std::string res = d / "result.h5";
+  ASSERT_EQ(run_crushbox("shear '" + source("config/test/smoke.yaml") + "' --state '" + fixture("state.h5") + "' -o '" +
+                         res + "' --threads 2",
+                     d / "log"),
+            0)
+      << read_bytes(d / "log");
+  h5::File f = h5::File::open(res);
+  const h5::Group& root = f.root();
+  EXPECT_EQ(root.attr_string("format"), "crushbox.shear_result");
+  const h5::Group sv = root.group("servo");
+  const double mean_abs = sv.attr_double("mean_abs_deviation"), max_abs = sv.attr_double("max_abs_deviation");
+  std::printf("[measured] servo during shear: mean |dev| %.3f %%, mean dev %.3f %%, max |dev| %.2f %%\n",
+              100 * mean_abs, 100 * sv.attr_double("mean_deviation"), 100 * max_abs);
+  EXPECT_LT(mean_abs, 0.01);
+  const h5::Group s = root.group("series");
+  const auto u = s.read<double>("shear_displacement").data;
+  const auto outside = s.read<std::int64_t>("outside").data;
+  const auto count = s.read<std::int64_t>("particle_count").data;
+  const auto inertial = s.read<double>("inertial_number").data;
+  ASSERT_GE(u.size(), 10u);
+  EXPECT_NEAR(u.back(), 0.0005, 1e-6);
+  const auto n0 = root.group("consolidation").attr_int64("particles");
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    EXPECT_EQ(outside[k], 0) << "at u = " << u[k];
+    EXPECT_EQ(count[k], n0);
+    EXPECT_GT(inertial[k], 0.0);
+  }
+  // final positions inside the container: lower box, or the upper box displaced by u
+  const h5::Group fin = root.group("final/particles");
+  const auto x = fin.read<double>("x");
+  const double W = 0.044, H = 0.028, uf = u.back();
+  for (std::size_t k = 0; k < x.rows(); ++k) {
+    const double px = x(k, 0), py = x(k, 1), pz = x(k, 2);
+    EXPECT_LE(std::abs(py), W / 2);
+    if (pz < H / 2) EXPECT_LE(std::abs(px), W / 2);
+    else EXPECT_TRUE(px >= -W / 2 + uf && px <= W / 2 + uf);
+  }
+  // three snapshots with contacts, and provenance
+  const h5::Group snaps = root.group("snapshots");
+  ASSERT_EQ(snaps.attr_int64("count"), 3);
+  EXPECT_GT(snaps.group("001").group("contacts").read<double>("fn").data.size(), 100u);
+  ASSERT_TRUE(root.has("provenance"));
+  const h5::Group p = root.group("provenance");
+  EXPECT_NE(p.attr_string("command_line").find("shear"), std::string::npos);
+  EXPECT_EQ(p.attr_int64("threads"), 2);
+  EXPECT_FALSE(p.attr_string("start_utc").empty());
+}
+
+TEST(ShearRun, KilledAndResumedEqualsUninterrupted) {
+  const Dir d("run_resume");
+  const std::string cfg = source("config/test/smoke_resume.yaml"), state = fixture("state.h5");
+  const std::string ref = d / "reference.h5", res = d / "resumed.h5";
+  ASSERT_EQ(run_crushbox("shear '" + cfg + "' --state '" + state + "' -o '" + ref + "' --threads 2 --no-provenance",
+                     d / "ref.log"),
+            0)
+      << read_bytes(d / "ref.log");
+
+  // Start the same run on one thread and kill it after a few checkpoints.
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string log = d / "killed.log";
+    freopen(log.c_str(), "w", stderr);
+    freopen(log.c_str(), "a", stdout);
+    setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    execl(CRUSHBOX_EXE, CRUSHBOX_EXE, "shear", cfg.c_str(), "--state", state.c_str(), "-o", res.c_str(), "--threads",
+          "1", "--no-provenance", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const std::string ckpt = res + ".ckpt.h5";
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(ckpt) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+  kill(pid, SIGKILL);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFSIGNALED(st)) << "the run ended before it could be killed: " << read_bytes(d / "killed.log");
+  ASSERT_FALSE(fs::exists(res));
+  ASSERT_TRUE(fs::exists(ckpt));
+
+  ASSERT_EQ(run_crushbox("shear '" + cfg + "' --state '" + state + "' -o '" + res + "' --threads 1 --no-provenance --resume",
+                     d / "resume.log"),
+            0)
+      << read_bytes(d / "resume.log");
+  const std::string log = read_bytes(d / "resume.log");
+  EXPECT_NE(log.find("resuming from"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(ckpt));
+  const std::string a = read_bytes(ref), b = read_bytes(res);
+  ASSERT_GT(a.size(), 1000u);
+  EXPECT_TRUE(a == b) << "resumed result differs from the uninterrupted run (" << a.size() << " vs " << b.size()
+                      << " bytes)";
+}
+
+TEST(ShearRun, StateFromAnotherConsolidationIsRefused) {
+  const Dir d("run_mismatch");
+  std::ofstream(d / "other.yaml") << "seed: 7\naxial_stress_kPa: 300\nbox:\n  width_mm: 44\n  height_mm: 28\n"
+                                     "shear:\n  displacement_mm: 0.5\n";
+  EXPECT_EQ(run_crushbox("shear '" + (d / "other.yaml") + "' --state '" + fixture("state.h5") + "' -o '" +
+                         (d / "r.h5") + "'",
+                     d / "log"),
+            2);
+  const std::string log = read_bytes(d / "log");
+  EXPECT_NE(log.find("axial_stress_kPa: differs from the value the state file"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(d / "r.h5"));
+}
