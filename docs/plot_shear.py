@@ -1,0 +1,71 @@
+#!/usr/bin/python3
+"""Plots tau/sigma and the height change against shear displacement for crushbox shear
+result files (docs/shear.md), and prints the numbers docs/shear_results.md quotes.
+
+    /usr/bin/python3 docs/plot_shear.py OUT.png RESULT_150.h5 RESULT_300.h5 ...
+"""
+import json
+import sys
+
+import h5py
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def summary(path):
+    f = h5py.File(path, "r")
+    s = f["series"]
+    if "servo" in f:  # a result file
+        sv = f["servo"].attrs
+        sig, servo_mean, servo_max = sv["target_axial_stress"], sv["mean_abs_deviation"], sv["max_abs_deviation"]
+    else:  # a checkpoint of a running shear (state file): the series so far
+        st = f["state"].attrs
+        sig = json.loads(f.attrs["config"])["axial_stress_kPa"] * 1e3
+        servo_mean, servo_max = st["servo_sum_abs"] / max(1, st["servo_count"]), st["servo_max_abs"]
+    u = s["shear_displacement"][:] * 1e3
+    ratio = s["shear_stress_nominal"][:] / sig
+    dh = s["height_change"][:] * 1e3
+    tail = u >= u[-1] - 2.0  # residual: mean over the last 2 mm
+    c = f["consolidation"].attrs
+    out = dict(sigma_kPa=sig / 1e3, u=u, ratio=ratio, dh=dh, axial=s["axial_stress"][:] / sig,
+               peak=ratio.max(), u_peak=u[ratio.argmax()], residual=ratio[tail].mean(), dh_final=dh[-1],
+               porosity=c["porosity"], coordination=c["coordination"], particles=int(c["particles"]),
+               servo_mean=servo_mean, servo_max=servo_max, partial="servo" not in f)
+    if "provenance" in f:
+        p = f["provenance"].attrs
+        txt = lambda v: v.decode() if isinstance(v, bytes) else str(v)
+        out.update(start=txt(p["start_utc"]), end=txt(p["end_utc"]), threads=int(p["threads"]))
+    return out
+
+
+def main():
+    png, files = sys.argv[1], sys.argv[2:]
+    runs = [summary(p) for p in files]
+    fig, ax = plt.subplots(3, 1, figsize=(6.5, 9), sharex=True)
+    for r in runs:
+        lab = f"{r['sigma_kPa']:.0f} kPa" + (" (running)" if r["partial"] else "")
+        ax[0].plot(r["u"], r["ratio"], label=lab)
+        ax[1].plot(r["u"], r["dh"], label=lab)
+        ax[2].plot(r["u"], r["axial"], label=lab)
+        print(f"{lab}: N {r['particles']}, porosity {r['porosity']:.4f}, coordination {r['coordination']:.2f}, "
+              f"peak tau/sigma {r['peak']:.3f} at {r['u_peak']:.2f} mm, residual (last 2 mm) {r['residual']:.3f}, "
+              f"final height change {r['dh_final']:.3f} mm, servo mean |dev| {100 * r['servo_mean']:.2f} %, "
+              f"max {100 * r['servo_max']:.1f} %" + (f", {r['start']} .. {r['end']}, {r['threads']} thread(s)"
+                                                      if "start" in r else ""))
+    ax[0].set_ylabel("τ / σ (nominal area)")
+    ax[1].set_ylabel("height change [mm]")
+    ax[2].set_ylabel("σ_platen / σ_target")
+    ax[2].set_xlabel("shear displacement [mm]")
+    for a in ax:
+        a.grid(alpha=0.3)
+        a.legend()
+    ax[0].set_title("crushbox direct shear, 5 mm spheres, unbreakable")
+    fig.tight_layout()
+    fig.savefig(png, dpi=120)
+
+
+if __name__ == "__main__":
+    main()
