@@ -692,6 +692,22 @@ std::vector<ContactRecord> Simulation::contacts() const {
       c.overlap = 2.0 * (particles.r[i] - wc_a_[q]);
       out.push_back(c);
     }
+  // Canonical order, independent of the engine's particle order: pairs oriented so that
+  // id_i < id_j (vectors as acting on id_i) and sorted by (id_i, id_j), then wall contacts
+  // sorted by (id_i, wall).
+  for (ContactRecord& c : out)
+    if (c.wall < 0 && c.id_i > c.id_j) {
+      std::swap(c.id_i, c.id_j);
+      c.normal = -c.normal;
+      c.ft = -c.ft;
+      c.moment = -c.moment;
+    }
+  std::sort(out.begin(), out.end(), [](const ContactRecord& a, const ContactRecord& b) {
+    const bool wa = a.wall >= 0, wb = b.wall >= 0;
+    if (wa != wb) return wb;
+    if (a.id_i != b.id_i) return a.id_i < b.id_i;
+    return wa ? a.wall < b.wall : a.id_j < b.id_j;
+  });
   return out;
 }
 

@@ -73,8 +73,8 @@ class Simulation {
   // so that contact history is archived by id and a rebuild is forced.
   void begin_particle_change();
 
-  // Touching contacts of the last step (pairs, then wall contacts), in a deterministic
-  // order. Throws std::logic_error if the last step kept no records.
+  // Touching contacts of the last step: pairs with id_i < id_j sorted by ids, then wall
+  // contacts sorted by (id, wall). Throws std::logic_error if the last step kept no records.
   std::vector<ContactRecord> contacts() const;
   // Number of touching contacts of each particle in the last step (pairs and walls),
   // counted on demand (the step loop does not need it).

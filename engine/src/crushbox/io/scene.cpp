@@ -583,23 +583,9 @@ void write_frame(h5::Group& frames, std::int64_t index, const Simulation& sim) {
   pg.write("fixed", fixed);
   pg.write("coordination", coord);
 
-  // Contacts: pairs oriented so that id_i < id_j (vectors as acting on id_i), sorted by
-  // (id_i, id_j); then wall contacts sorted by (id_i, wall).
+  // Contacts in the engine's canonical order (ids; see Simulation::contacts()).
   std::vector<ContactRecord> cs;
   if (forces) cs = sim.contacts();
-  for (ContactRecord& cr : cs)
-    if (cr.wall < 0 && cr.id_i > cr.id_j) {
-      std::swap(cr.id_i, cr.id_j);
-      cr.normal = -cr.normal;
-      cr.ft = -cr.ft;
-      cr.moment = -cr.moment;
-    }
-  std::stable_sort(cs.begin(), cs.end(), [](const ContactRecord& a, const ContactRecord& b) {
-    const bool wa = a.wall >= 0, wb = b.wall >= 0;
-    if (wa != wb) return wb;
-    if (a.id_i != b.id_i) return a.id_i < b.id_i;
-    return wa ? a.wall < b.wall : a.id_j < b.id_j;
-  });
   std::vector<std::int64_t> ci, cj;
   std::vector<std::int32_t> cw;
   std::vector<double> point, normal, fn, ft, mom, ov;

@@ -98,7 +98,7 @@ std::vector<SeriesRow> read_series(const h5::Group& parent, const std::string& n
 }
 
 std::string index_name(std::size_t k) {
-  char buf[16];
+  char buf[24];  // room for any size_t
   std::snprintf(buf, sizeof buf, "%03zu", k);
   return buf;
 }

@@ -336,29 +336,12 @@ SeriesRow Apparatus::measure(bool need) {
   return row;
 }
 
-void canonicalise(std::vector<ContactRecord>& cs) {
-  for (ContactRecord& cr : cs)
-    if (cr.wall < 0 && cr.id_i > cr.id_j) {
-      std::swap(cr.id_i, cr.id_j);
-      cr.normal = -cr.normal;
-      cr.ft = -cr.ft;
-      cr.moment = -cr.moment;
-    }
-  std::stable_sort(cs.begin(), cs.end(), [](const ContactRecord& a, const ContactRecord& b) {
-    const bool wa = a.wall >= 0, wb = b.wall >= 0;
-    if (wa != wb) return wb;
-    if (a.id_i != b.id_i) return a.id_i < b.id_i;
-    return wa ? a.wall < b.wall : a.id_j < b.id_j;
-  });
-}
-
 Snapshot Apparatus::snapshot(double target) const {
   Snapshot s;
   s.target = target;
   s.step = sim.step_count();
   s.displacement = displacement();
-  s.contacts = sim.contacts();
-  canonicalise(s.contacts);
+  s.contacts = sim.contacts();  // canonical order (ids)
   const auto& P = sim.particles;
   std::vector<std::size_t> order(P.size());
   std::iota(order.begin(), order.end(), std::size_t{0});

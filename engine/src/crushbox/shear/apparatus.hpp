@@ -159,7 +159,4 @@ class Apparatus {
   std::vector<double> draw_diameters();
 };
 
-// The canonical contact order used in output (as io/scene.cpp writes frames).
-void canonicalise(std::vector<ContactRecord>& cs);
-
 }  // namespace crushbox::shear
