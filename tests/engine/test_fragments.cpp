@@ -11,8 +11,11 @@
 #include <vector>
 
 #include "crushbox/physics/fragments.hpp"
+#include "stats_support.hpp"
 
 using namespace crushbox;
+using crushbox::testing::ks_critical_001;
+using crushbox::testing::ks_statistic;
 
 namespace {
 
@@ -26,23 +29,6 @@ void report(const char* what, double measured, double expected) {
 
 double volume(double r) { return 4.0 / 3.0 * kPi * r * r * r; }  // [m³]
 
-template <class Cdf>
-double ks_statistic(std::vector<double> x, Cdf cdf) {
-  std::sort(x.begin(), x.end());
-  const double n = static_cast<double>(x.size());
-  double d = 0.0;
-  for (std::size_t i = 0; i < x.size(); ++i) {
-    const double f = cdf(x[i]);
-    d = std::max({d, (i + 1) / n - f, f - i / n});
-  }
-  return d;
-}
-
-// Critical KS distance at α = 0.001 (K = √(−½ ln(α/2)) = 1.9495, Stephens' correction).
-double ks_critical_001(std::size_t n) {
-  const double sn = std::sqrt(static_cast<double>(n));
-  return std::sqrt(-0.5 * std::log(0.001 / 2.0)) / (sn + 0.12 + 0.11 / sn);
-}
 
 // A random parent: R in [0.5, 2.5] mm, centre within 0.1 m, |v| ~ 0.1 m/s, |ω| ~ 50 rad/s
 // (so |ω|·R ~ |v|/1: both terms of the children's velocity matter).
