@@ -11,7 +11,7 @@ TEST(ShearPrepare, ConsolidationReachesTargetStressAndRatio) {
   fs::create_directories(SHEAR_FIXTURE_DIR);
   const std::string state = fixture("state.h5");
   fs::remove(state);
-  ASSERT_EQ(run_crushbox("prepare '" + source("config/test/smoke.yaml") + "' -o '" + state + "' --threads 2",
+  ASSERT_EQ(run_crushbox("prepare '" + source("config/test/smoke.yaml") + "' -o '" + state + "' --threads 1",
                      fixture("prepare.log")),
             0)
       << read_bytes(fixture("prepare.log"));
