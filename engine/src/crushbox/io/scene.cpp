@@ -1,4 +1,5 @@
 #include "crushbox/io/scene.hpp"
+#include "crushbox/io/yaml_checked.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -22,95 +23,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // ------------------------------------------------------------------ YAML access with checks
 
-// Reports errors as "file:line: key.path: what".
-class Ctx {
- public:
-  explicit Ctx(std::string file) : file_(std::move(file)) {}
-  [[noreturn]] void fail(const YAML::Mark& at, const std::string& path, const std::string& what) const {
-    std::string m = file_;
-    if (!at.is_null() && at.line >= 0) m += ":" + std::to_string(at.line + 1);
-    m += ": ";
-    if (!path.empty()) m += path + ": ";
-    throw SceneError(m + what);
-  }
-
- private:
-  std::string file_;
-};
-
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Null: return "nothing";
-    case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a mapping";
-    default: return "an undefined value";
-  }
-}
-
-std::string join(const std::string& path, const std::string& key) {
-  return path.empty() ? key : path + "." + key;
-}
-std::string index_path(const std::string& path, std::size_t k) {
-  return path + "[" + std::to_string(k) + "]";
-}
-
-// A value with where it came from.
-struct Value {
-  YAML::Node node;
-  YAML::Mark mark;  // of the value, or of its key when the value is null
-  std::string path;
-};
-
-Value element(const Value& seq, std::size_t k) {
-  YAML::Node n = seq.node[k];
-  const YAML::Mark m = n.Mark().is_null() ? seq.mark : n.Mark();
-  return {n, m, index_path(seq.path, k)};
-}
-
-double as_number(const Ctx& c, const Value& v, bool allow_inf = false) {
-  double d = 0.0;
-  if (!v.node.IsScalar() || !YAML::convert<double>::decode(v.node, d))
-    c.fail(v.mark, v.path, "expected a number, got " + describe(v.node));
-  if (std::isnan(d) || (!allow_inf && std::isinf(d))) c.fail(v.mark, v.path, "must be a finite number");
-  return d;
-}
-
-std::int64_t as_integer(const Ctx& c, const Value& v) {
-  long long i = 0;
-  if (v.node.IsScalar() && YAML::convert<long long>::decode(v.node, i)) return i;
-  // Also accept integral values written as floats (steps: 2e5).
-  double d = 0.0;
-  if (v.node.IsScalar() && YAML::convert<double>::decode(v.node, d) && std::isfinite(d) &&
-      d == std::floor(d) && std::abs(d) <= 9.007199254740992e15)
-    return static_cast<std::int64_t>(d);
-  c.fail(v.mark, v.path, "expected an integer, got " + describe(v.node));
-}
-
-// Only true/false: YAML 1.1's yes/no/on/off/y/n are too easy to write by accident.
-bool as_bool(const Ctx& c, const Value& v) {
-  if (v.node.IsScalar()) {
-    const std::string& s = v.node.Scalar();
-    if (s == "true" || s == "True" || s == "TRUE") return true;
-    if (s == "false" || s == "False" || s == "FALSE") return false;
-  }
-  c.fail(v.mark, v.path, "expected true or false, got " + describe(v.node));
-}
-
-std::string as_string(const Ctx& c, const Value& v) {
-  if (!v.node.IsScalar()) c.fail(v.mark, v.path, "expected a string, got " + describe(v.node));
-  return v.node.Scalar();
-}
-
-Vec3 as_vec3(const Ctx& c, const Value& v) {
-  if (!v.node.IsSequence() || v.node.size() != 3)
-    c.fail(v.mark, v.path,
-           "expected a list of 3 numbers [x, y, z], got " +
-               (v.node.IsSequence() ? "a list of " + std::to_string(v.node.size()) : describe(v.node)));
-  Vec3 out;
-  for (std::size_t k = 0; k < 3; ++k) out[k] = as_number(c, element(v, k));
-  return out;
-}
+using namespace yaml_checked;
 
 int as_axis(const Ctx& c, const Value& v) {
   if (v.node.IsScalar()) {
@@ -453,7 +366,7 @@ std::string frame_name(std::int64_t index) {
 // ------------------------------------------------------------------ parsing entry points
 
 Scene parse_scene(const std::string& text, const std::string& name) {
-  const Ctx c(name);
+  const Ctx c(name, [](const std::string& m) { throw SceneError(m); });
   YAML::Node root;
   try {
     root = YAML::Load(text);

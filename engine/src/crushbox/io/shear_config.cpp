@@ -1,4 +1,5 @@
 #include "crushbox/io/shear_config.hpp"
+#include "crushbox/io/yaml_checked.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -18,67 +19,7 @@ using json = nlohmann::ordered_json;
 // (the same rules as io/scene.cpp: unknown and duplicate keys, wrong types, ranges, all
 // reported as "file:line: key.path: what")
 
-class Ctx {
- public:
-  explicit Ctx(std::string file) : file_(std::move(file)) {}
-  [[noreturn]] void fail(const YAML::Mark& at, const std::string& path, const std::string& what) const {
-    std::string m = file_;
-    if (!at.is_null() && at.line >= 0) m += ":" + std::to_string(at.line + 1);
-    m += ": ";
-    if (!path.empty()) m += path + ": ";
-    throw ConfigError(m + what);
-  }
-
- private:
-  std::string file_;
-};
-
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Null: return "nothing";
-    case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
-    case YAML::NodeType::Sequence: return "a list";
-    case YAML::NodeType::Map: return "a mapping";
-    default: return "an undefined value";
-  }
-}
-
-std::string join(const std::string& path, const std::string& key) { return path.empty() ? key : path + "." + key; }
-
-struct Value {
-  YAML::Node node;
-  YAML::Mark mark;
-  std::string path;
-};
-
-Value element(const Value& seq, std::size_t k) {
-  YAML::Node n = seq.node[k];
-  const YAML::Mark m = n.Mark().is_null() ? seq.mark : n.Mark();
-  return {n, m, seq.path + "[" + std::to_string(k) + "]"};
-}
-
-double as_number(const Ctx& c, const Value& v) {
-  double d = 0.0;
-  if (!v.node.IsScalar() || !YAML::convert<double>::decode(v.node, d))
-    c.fail(v.mark, v.path, "expected a number, got " + describe(v.node));
-  if (!std::isfinite(d)) c.fail(v.mark, v.path, "must be a finite number");
-  return d;
-}
-
-std::int64_t as_integer(const Ctx& c, const Value& v) {
-  long long i = 0;
-  if (v.node.IsScalar() && YAML::convert<long long>::decode(v.node, i)) return i;
-  double d = 0.0;
-  if (v.node.IsScalar() && YAML::convert<double>::decode(v.node, d) && std::isfinite(d) && d == std::floor(d) &&
-      std::abs(d) <= 9.007199254740992e15)
-    return static_cast<std::int64_t>(d);
-  c.fail(v.mark, v.path, "expected an integer, got " + describe(v.node));
-}
-
-std::string as_string(const Ctx& c, const Value& v) {
-  if (!v.node.IsScalar()) c.fail(v.mark, v.path, "expected a string, got " + describe(v.node));
-  return v.node.Scalar();
-}
+using namespace yaml_checked;
 
 class MapView {
  public:
@@ -407,7 +348,7 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
 }  // namespace
 
 LoadedShearConfig parse_shear_config(const std::string& text, const std::string& name) {
-  const Ctx c(name);
+  const Ctx c(name, [](const std::string& m) { throw ConfigError(m); });
   YAML::Node root;
   try {
     root = YAML::Load(text);

@@ -1,0 +1,109 @@
+// Checked access to YAML input, shared by the scene and the shear-config parsers: every
+// error names the file, the line and the key path ("file:line: key.path: what").
+#pragma once
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+#include "crushbox/types.hpp"
+
+namespace crushbox::yaml_checked {
+
+// Reports errors as "file:line: key.path: what".
+// `raise` throws the caller's error type (SceneError, ConfigError) with the message.
+class Ctx {
+ public:
+  using Raise = void (*)(const std::string&);
+  Ctx(std::string file, Raise raise) : file_(std::move(file)), raise_(raise) {}
+  [[noreturn]] void fail(const YAML::Mark& at, const std::string& path, const std::string& what) const {
+    std::string m = file_;
+    if (!at.is_null() && at.line >= 0) m += ":" + std::to_string(at.line + 1);
+    m += ": ";
+    if (!path.empty()) m += path + ": ";
+    raise_(m + what);
+    throw std::logic_error("Ctx: raise returned");  // raise always throws
+  }
+
+ private:
+  std::string file_;
+  Raise raise_;
+};
+
+inline std::string describe(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null: return "nothing";
+    case YAML::NodeType::Scalar: return "'" + n.Scalar() + "'";
+    case YAML::NodeType::Sequence: return "a list";
+    case YAML::NodeType::Map: return "a mapping";
+    default: return "an undefined value";
+  }
+}
+
+inline std::string join(const std::string& path, const std::string& key) {
+  return path.empty() ? key : path + "." + key;
+}
+inline std::string index_path(const std::string& path, std::size_t k) {
+  return path + "[" + std::to_string(k) + "]";
+}
+
+// A value with where it came from.
+struct Value {
+  YAML::Node node;
+  YAML::Mark mark;  // of the value, or of its key when the value is null
+  std::string path;
+};
+
+inline Value element(const Value& seq, std::size_t k) {
+  YAML::Node n = seq.node[k];
+  const YAML::Mark m = n.Mark().is_null() ? seq.mark : n.Mark();
+  return {n, m, index_path(seq.path, k)};
+}
+
+inline double as_number(const Ctx& c, const Value& v, bool allow_inf = false) {
+  double d = 0.0;
+  if (!v.node.IsScalar() || !YAML::convert<double>::decode(v.node, d))
+    c.fail(v.mark, v.path, "expected a number, got " + describe(v.node));
+  if (std::isnan(d) || (!allow_inf && std::isinf(d))) c.fail(v.mark, v.path, "must be a finite number");
+  return d;
+}
+
+inline std::int64_t as_integer(const Ctx& c, const Value& v) {
+  long long i = 0;
+  if (v.node.IsScalar() && YAML::convert<long long>::decode(v.node, i)) return i;
+  // Also accept integral values written as floats (steps: 2e5).
+  double d = 0.0;
+  if (v.node.IsScalar() && YAML::convert<double>::decode(v.node, d) && std::isfinite(d) &&
+      d == std::floor(d) && std::abs(d) <= 9.007199254740992e15)
+    return static_cast<std::int64_t>(d);
+  c.fail(v.mark, v.path, "expected an integer, got " + describe(v.node));
+}
+
+// Only true/false: YAML 1.1's yes/no/on/off/y/n are too easy to write by accident.
+inline bool as_bool(const Ctx& c, const Value& v) {
+  if (v.node.IsScalar()) {
+    const std::string& s = v.node.Scalar();
+    if (s == "true" || s == "True" || s == "TRUE") return true;
+    if (s == "false" || s == "False" || s == "FALSE") return false;
+  }
+  c.fail(v.mark, v.path, "expected true or false, got " + describe(v.node));
+}
+
+inline std::string as_string(const Ctx& c, const Value& v) {
+  if (!v.node.IsScalar()) c.fail(v.mark, v.path, "expected a string, got " + describe(v.node));
+  return v.node.Scalar();
+}
+
+inline Vec3 as_vec3(const Ctx& c, const Value& v) {
+  if (!v.node.IsSequence() || v.node.size() != 3)
+    c.fail(v.mark, v.path,
+           "expected a list of 3 numbers [x, y, z], got " +
+               (v.node.IsSequence() ? "a list of " + std::to_string(v.node.size()) : describe(v.node)));
+  Vec3 out;
+  for (std::size_t k = 0; k < 3; ++k) out[k] = as_number(c, element(v, k));
+  return out;
+}
+
+}  // namespace crushbox::yaml_checked
