@@ -1,0 +1,185 @@
+"""Per-run summary of a shear result: every metric of analysis.metrics / analysis.fabric.
+
+    /usr/bin/python3 -m analysis.summarise RESULT.h5 -o SUMMARY.json [--params claims.yaml]
+
+Units are in the key names (_m, _Pa, _N, _s, _deg; fractions and ratios are [-]). The
+analysis parameters (smoothing window, residual fraction, band widths) come from the
+`analysis` section of config/claims.yaml, so that the summaries and the claims measure the
+same thing; the summary records the values it used. Written atomically (tmp, then rename).
+Bad input: one line naming the file on stderr, exit status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from datetime import datetime
+from pathlib import Path
+
+import numpy as np
+
+from analysis import fabric, metrics
+from analysis.reader import ShearResult, Snapshot, load_result
+
+SUMMARY_FORMAT = "crushbox.shear_summary"
+SUMMARY_VERSION = 1
+ROSE_FORCES = ("normal", "tangential")
+ROSE_PLANES = ("xz", "xy")
+
+
+def _f(x):
+    """JSON-safe float (NaN/inf become null)."""
+    if x is None:
+        return None
+    x = float(x)
+    return x if math.isfinite(x) else None
+
+
+def snapshot_fabric(snap: Snapshot, box_width: float) -> dict:
+    """Fabric numbers of one snapshot: contact count, mean forces [N], and the Fourier fit
+    (f0 [N], a [-], theta_a [deg]) of the mean-force rose for each force and projection."""
+    c = fabric.contact_forces(snap)
+    out = {"target_displacement_m": _f(snap.target_displacement),
+           "shear_displacement_m": _f(snap.shear_displacement),
+           "displacement_fraction": _f(snap.shear_displacement / box_width),
+           "contacts": int(len(c["fn"])),
+           "mean_normal_force_N": _f(c["fn"].mean()) if len(c["fn"]) else None,
+           "mean_tangential_force_N": _f(c["ft"].mean()) if len(c["ft"]) else None,
+           "anisotropy": {}}
+    for force, vals in zip(ROSE_FORCES, (c["fn"], c["ft"])):
+        out["anisotropy"][force] = {}
+        for plane in ROSE_PLANES:
+            try:
+                f0, a, th = fabric.fourier_anisotropy(*fabric.rose(c["normal"], vals, plane))
+                fit = {"f0_N": _f(f0), "a": _f(a), "theta_a_deg": _f(math.degrees(th))}
+            except ValueError:  # fewer than 3 non-empty sectors: no fit, not a fake one
+                fit = None
+            out["anisotropy"][force][plane] = fit
+    return out
+
+
+def _wall_time(prov: dict) -> float | None:
+    try:
+        t0, t1 = (datetime.fromisoformat(prov[k].replace("Z", "+00:00"))
+                  for k in ("start_utc", "end_utc"))
+    except (KeyError, ValueError, AttributeError):
+        return None
+    return (t1 - t0).total_seconds()
+
+
+def summarise(r: ShearResult, params: dict) -> dict:
+    """The summary dict of one result (see the module docstring for units)."""
+    s = r.series
+    if "stage" in s and np.any(s["stage"] >= 3):
+        # only the shear stage (3 shear, 4 done) if other stages were ever written
+        keep = np.asarray(s["stage"]) >= 3
+        s = {k: v[keep] for k, v in s.items()}
+    u = np.asarray(s["shear_displacement"], dtype=float)
+    if len(u) == 0:
+        raise ValueError(f"{r.path}: empty /series (shear not run?)")
+    tau = np.asarray(s["shear_stress_nominal"], dtype=float)
+    sigma = r.axial_stress
+    window = params["smooth_mm"] * 1e-3
+    tau_peak, u_peak = metrics.peak(u, tau, window)
+    tau_res = metrics.residual(u, tau, params["residual_fraction"])
+    ev = r.crush_events
+    n0 = r.original_count
+    crush_cum = np.asarray(s.get("crush_events", np.zeros((len(u), 4))), dtype=np.int64).reshape(len(u), -1)
+    final_d = 2 * np.asarray(r.final.particles["r"], dtype=float)
+    initial = r.snapshots[0].particles if r.snapshots else None
+    crushing = r.crushing
+    out = {
+        "format": SUMMARY_FORMAT, "format_version": SUMMARY_VERSION,
+        "result": str(r.path), "seed": r.seed,
+        "sigma_kPa": _f(r.config.get("axial_stress_kPa", sigma / 1e3)),
+        "axial_stress_Pa": _f(sigma),
+        "unbreakable": r.unbreakable,
+        "q0_MPa": None if r.unbreakable else _f(crushing["q0_MPa"]),
+        "weibull_modulus": _f(crushing.get("weibull_modulus", 3.3)),
+        "shear_velocity_mm_s": _f(r.config.get("shear", {}).get("velocity_mm_s")),
+        "box_width_m": r.box_width, "box_height_m": r.box_height,
+        "params": dict(params),
+        "particles": {"original_count": n0, "final_count": int(len(final_d))},
+        "consolidation": {k: v if isinstance(v, int) else _f(v) for k, v in r.consolidation.items()},
+        "peak": {"tau_Pa": _f(tau_peak), "displacement_m": _f(u_peak),
+                 "ratio": _f(metrics.stress_ratio(tau_peak, sigma)),
+                 "raw_tau_Pa": _f(tau.max())},
+        "residual": {"tau_Pa": _f(tau_res), "ratio": _f(metrics.stress_ratio(tau_res, sigma))},
+        "height_change": metrics.height_change_stats(s["height_change"]),
+        "crushing": {
+            "events": int(len(ev["generation"])),
+            "events_by_generation": metrics.counts_by_generation(ev["generation"], 4),
+            "onset_displacement_m": _f(metrics.crushing_onset(ev["shear_displacement"],
+                                                              params["onset_events"])),
+            "crushed_fraction": metrics.crushed_fraction(ev["generation"], n0),
+            "crushed_twice_fraction": metrics.crushed_twice_fraction(
+                ev["parent_id"], ev["child_ids"], ev["generation"], n0),
+            "growth_work_J": _f(np.sum(ev["growth_work"])),
+            "kinetic_energy_injected_J": _f(np.sum(ev["kinetic_energy_injected"])),
+            "max_overlap_ratio": _f(np.max(ev["max_overlap_ratio"])) if len(ev["generation"]) else None,
+        },
+        "generation_counts": metrics.counts_by_generation(r.final.particles["generation"]),
+        "size_classes": {"diameters_mm": [d * 1e3 for d in metrics.GENERATION_DIAMETERS],
+                         "lower_edges_mm": (metrics.size_class_edges() * 1e3).tolist(),
+                         "counts": metrics.size_class_counts(final_d)},
+        "snapshots": [snapshot_fabric(sn, r.box_width) for sn in r.snapshots],
+        "crush_spatial": metrics.crush_spatial_distribution(
+            ev["position"], ev["shear_displacement"], r.box_width, r.box_height / 2, u,
+            np.asarray(s["height"], dtype=float), params["diagonal_band_mm"] * 1e-3,
+            params["shear_band_mm"] * 1e-3),
+        "servo": {k: v if isinstance(v, int) else _f(v) for k, v in r.servo.items()},
+        "inertial_number": {"mean": _f(np.mean(s["inertial_number"])),
+                            "max": _f(np.max(s["inertial_number"]))},
+        # Solid volume after / before shear: fragments conserve volume once grown (SPEC §2.3).
+        "volume_balance": _f(np.sum(final_d ** 3) / np.sum((2 * initial["r"]) ** 3))
+        if initial is not None else None,
+        "wall_time_s": _f(_wall_time(r.provenance)),
+        "threads": r.provenance.get("threads"),
+        "curves": {"shear_displacement_m": u.tolist(), "shear_stress_Pa": tau.tolist(),
+                   "height_change_m": np.asarray(s["height_change"], dtype=float).tolist(),
+                   "crush_events_total": crush_cum.sum(axis=1).tolist(),
+                   "crushed_originals": crush_cum[:, 0].tolist()},
+    }
+    return out
+
+
+def write_json_atomic(obj, path: Path) -> None:
+    """Writes obj as JSON to path via a temporary file in the same directory and a rename,
+    so a reader never sees a half-written file."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
+    with open(tmp, "w") as f:
+        json.dump(obj, f, indent=1, allow_nan=False)
+        f.write("\n")
+    os.replace(tmp, path)
+
+
+def main(argv=None) -> int:
+    from analysis.claims import load_config  # the one loader of config/claims.yaml
+    ap = argparse.ArgumentParser(description="Summarise one crushbox shear result (JSON).")
+    ap.add_argument("result", type=Path, help="RESULT.h5 of `crushbox shear`")
+    ap.add_argument("-o", "--output", required=True, type=Path, help="SUMMARY.json")
+    ap.add_argument("--params", type=Path, default=None,
+                    help="claims config whose `analysis` section sets the metric parameters "
+                         "(default config/claims.yaml)")
+    a = ap.parse_args(argv)
+    try:
+        params = load_config(a.params)["analysis"]
+    except (OSError, ValueError, KeyError) as e:
+        print(f"summarise: {a.params or 'config/claims.yaml'}: {e}", file=sys.stderr)
+        return 2
+    try:
+        summary = summarise(load_result(a.result), params)
+    except (OSError, ValueError, KeyError, TypeError) as e:
+        msg = str(e).removeprefix(f"{a.result}: ")  # the reader already names the file
+        print(f"summarise: {a.result}: {msg}", file=sys.stderr)
+        return 2
+    write_json_atomic(summary, a.output)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
