@@ -181,8 +181,9 @@ def size_class_counts(diameters: np.ndarray,
 
 def expected_crushed_fraction_bounds(fraction_ref: float, q0_ref: float, q0: float,
                                      m: float) -> dict:
-    """What Weibull strengths imply for group q0 [Pa] from the crushed fraction [-] measured
-    at q0_ref [Pa], were the stress histories Q_i the same in both groups (SPEC §4 note).
+    """What Weibull strengths imply for group q0 from the crushed fraction [-] measured
+    at q0_ref (q0 and q0_ref in one unit, e.g. MPa: only their ratio enters), were the stress
+    histories Q_i the same in both groups (SPEC §4 note).
 
     With survival exp(−(d/d0)³·(Q_i/q0)^m) every exponent scales by k = (q0_ref/q0)^m.
     - 'linear': k·F_ref, the SPEC's bound (1 − e^(−x) is concave in x);

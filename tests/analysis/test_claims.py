@@ -7,8 +7,8 @@ import json
 import numpy as np
 import pytest
 
-import synth
-from synth import D, U, find, world
+import synthetic_runs as synth
+from synthetic_runs import D, U, find, world
 from analysis import claims
 from analysis.claims import check, load_config, order_violations
 
