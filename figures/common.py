@@ -226,16 +226,17 @@ def curves_per_sigma(manifest: Manifest, runs: list[Run], column: str, scale: fl
             band = seed_band(manifest, run, column, scale)
             if band is not None:
                 ub, lo, hi, band_runs = band
-                ax.fill_between(ub, lo, hi, color=c, alpha=0.18, linewidth=0)
+                ax.fill_between(ub, lo, hi, color=c, alpha=0.18, linewidth=0,
+                                label="shaded: min–max over repeat seeds")
                 used.extend(band_runs[1:])
         if zero_line:
             ax.axhline(0.0, color="#888888", linewidth=0.6, zorder=0)
-        ax.set_title(style.sigma_label(s))
         ax.set_xlabel("shear displacement (mm)")
         ax.set_ylabel(ylabel)
         ax.set_xlim(left=0)
         ax.tick_params(labelbottom=True, labelleft=True)
-        style.panel_letter(ax, k)
+        style.panel_title(ax, k, style.sigma_label(s))
+    fig.tight_layout()
     figure_legend(fig, axes)
     return fig, axes
 
@@ -248,7 +249,7 @@ def curve_figure(stem: str, column: str, scale: float, ylabel: str, caption: str
     finish(fig, args, stem, caption.format(width_mm=runs[0].load().box_width * 1e3), used, m)
 
 
-def figure_legend(fig, axes, ncol: int = 6) -> None:
+def figure_legend(fig, axes, ncol: int | None = None) -> None:
     """One legend for the whole figure, above the panels, without repeated entries."""
     handles, labels = {}, []
     for ax in axes:
@@ -256,7 +257,8 @@ def figure_legend(fig, axes, ncol: int = 6) -> None:
             if l not in handles:
                 handles[l] = h
                 labels.append(l)
-    fig.legend([handles[l] for l in labels], labels, loc="lower center", ncol=min(ncol, len(labels)),
+    ncol = ncol or (len(labels) if len(labels) <= 4 else (len(labels) + 1) // 2)
+    fig.legend([handles[l] for l in labels], labels, loc="lower center", ncol=max(1, ncol),
                bbox_to_anchor=(0.5, 1.0), borderaxespad=0.2)
 
 
@@ -442,7 +444,7 @@ def rose_figure(plane: str, stem: str, what: str, argv=None) -> None:
             ax.yaxis.set_major_locator(MaxNLocator(3))
             ax.set_rlabel_position(67.5)
             if u_mm is not None:
-                ax.set_title(f"({chr(ord('a') + i * n_snap + j)}) {name}, u = {u_mm:.1f} mm ({frac:.0f} %)", pad=12)
+                style.panel_title(ax, i * n_snap + j, f"{name}, u = {u_mm:.1f} mm ({frac:.0f} %)", pad=12)
             for n, (colour, text) in enumerate(notes):
                 ax.text(0.5, -0.17 - 0.075 * n, text, transform=ax.transAxes, ha="center", va="top",
                         color=colour, fontsize=6)

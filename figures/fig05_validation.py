@@ -28,8 +28,8 @@ def main(argv=None):
     ax.set_ylabel("shear stress $\\tau$ (kPa)")
     ax.set_xlim(left=0)
     ax.set_ylim(0, 1.3 * max(t for _, t in peaks))
-    ax.legend(loc="upper center", ncol=3)
-    style.panel_letter(ax, 0)
+    ax.legend(loc="upper center", ncol=3, handlelength=1.5, columnspacing=1.0)
+    style.panel_title(ax, 0, "shear stress–displacement curves")
     s, t = np.array(peaks).T
     fit = common.envelope(s * 1e3, t * 1e3)
     axe.plot(s, t, "o", color="black", markerfacecolor="white", label="peak τ")
@@ -41,8 +41,8 @@ def main(argv=None):
     axe.set_ylim(0, max(t) * 1.2)
     axe.set_xlabel("axial stress $\\sigma_n$ (kPa)")
     axe.set_ylabel("peak shear stress $\\tau_p$ (kPa)")
-    axe.legend(loc="lower right", title="linear envelope of the peaks")
-    style.panel_letter(axe, 1)
+    axe.legend(loc="lower right")
+    style.panel_title(axe, 1, "linear envelope of the peaks")
     style.note(fig, "Laboratory curves (paper's Fig. 5) not available as numbers: only the numerical curves are shown.")
     fig.subplots_adjust(bottom=0.22, wspace=0.3)
     extra = common.peak_note(m) + ("" if fit is None else " " + (

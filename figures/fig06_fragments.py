@@ -68,8 +68,7 @@ def main(argv=None):
         for col, view in enumerate(VIEWS):
             ax = axes[row, col]
             draw_projection(ax, frag, view, key)
-            ax.set_title(f"{title}, {view[0]}–{view[1]} view: child r = {ratio:.4f} R")
-            style.panel_letter(ax, 3 * row + col)
+            style.panel_title(ax, 3 * row + col, f"{title}, {view[0]}–{view[1]} view: child r = {ratio:.4f} R")
     handles = [Line2D([], [], color="black", linestyle="--", label=f"parent, d = {2 * R * 1e3:.2f} mm"),
                Line2D([], [], color="black", marker="+", linestyle="none", label="child centres")]
     handles += [Patch(facecolor=c, alpha=0.55, edgecolor=c, label=f"child {k + 1}") for k, c in enumerate(CHILD_COLOURS)]

@@ -49,7 +49,7 @@ def main(argv=None):
         ax.set_ylim(-3, max(h, res.box_height * 1e3) + 3)
         ax.set_aspect("equal")
         ax.grid(False)
-        ax.set_title(f"({chr(ord('a') + k)}) {common.crushed_title(run)}")
+        style.panel_title(ax, k, common.crushed_title(run))
         ax.set_xlabel("x, shear direction (mm)")
         ax.set_ylabel("z (mm)")
         ax.tick_params(labelbottom=True, labelleft=True)

@@ -76,10 +76,10 @@ def generation_colour(generation: int) -> str:
     return GENERATION_COLOURS[min(int(generation), 2)]
 
 
-def panel_letter(ax, index: int, **kw) -> None:
-    """'(a)', '(b)', ... in the top-left corner, as in the paper's multi-panel figures."""
-    ax.text(0.02, 0.97, f"({chr(ord('a') + index)})", transform=ax.transAxes,
-            ha="left", va="top", fontweight="bold", **kw)
+def panel_title(ax, index: int, text: str = "", **kw) -> None:
+    """'(a) text', '(b) text', ...: the panel letter leads the title, as in the paper's
+    multi-panel figures (never over the data)."""
+    ax.set_title(f"({chr(ord('a') + index)}) {text}".rstrip(), **kw)
 
 
 def note(fig, text: str) -> None:
