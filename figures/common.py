@@ -249,7 +249,7 @@ def curve_figure(stem: str, column: str, scale: float, ylabel: str, caption: str
     finish(fig, args, stem, caption.format(width_mm=runs[0].load().box_width * 1e3), used, m)
 
 
-def figure_legend(fig, axes, ncol: int | None = None) -> None:
+def figure_legend(fig, axes, ncol: int | None = None, title: str | None = None) -> None:
     """One legend for the whole figure, above the panels, without repeated entries."""
     handles, labels = {}, []
     for ax in axes:
@@ -259,7 +259,7 @@ def figure_legend(fig, axes, ncol: int | None = None) -> None:
                 labels.append(l)
     ncol = ncol or (len(labels) if len(labels) <= 4 else (len(labels) + 1) // 2)
     fig.legend([handles[l] for l in labels], labels, loc="lower center", ncol=max(1, ncol),
-               bbox_to_anchor=(0.5, 1.0), borderaxespad=0.2)
+               bbox_to_anchor=(0.5, 1.0), borderaxespad=0.2, title=title)
 
 
 # ---------------------------------------------------------------- captions and output
@@ -435,7 +435,7 @@ def rose_figure(plane: str, stem: str, what: str, argv=None) -> None:
                 t, r = _step_outline(cen, val, sector)
                 colour = style.group_colour(run.group)
                 ax.plot(t, r, color=colour, linewidth=1.0, label=style.group_label(run.group))
-                notes.append((colour, f"a = {a:.2f}, θa = {np.degrees(th):.0f}°"))
+                notes.append((colour, f"a = {a:.2f}, θa = {int(round(np.degrees(th))) % 180}°"))
             ax.set_ylim(0, rmax)
             ax.set_thetagrids(np.arange(0, 360, 45),
                               [f"0° (+{h_name})", "45°", f"90° (+{v_name})", "135°", "180°", "225°", "270°", "315°"],
@@ -450,7 +450,7 @@ def rose_figure(plane: str, stem: str, what: str, argv=None) -> None:
                         color=colour, fontsize=6)
         axes[i, 0].text(-0.32, 0.5, rlabel, transform=axes[i, 0].transAxes, rotation=90, ha="center",
                         va="center")
-    figure_legend(fig, list(axes.ravel()))
+    figure_legend(fig, list(axes.ravel()), title=style.sigma_label(sigma))
     fig.tight_layout(h_pad=3.0 + 0.6 * len(runs))
     caption = (f"Contact force roses in the {what} ({h_name}–{v_name}) projection, {style.sigma_label(sigma)}"
                f"".replace("$\\sigma_n$", "σn") +

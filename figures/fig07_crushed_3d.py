@@ -69,7 +69,8 @@ def main(argv=None):
         ax.set_zlabel("z (mm)", labelpad=-6)
         ax.tick_params(pad=-2, labelsize=6)
         style.panel_title(ax, k, common.crushed_title(run), pad=0)
-    fig.legend(handles=common.generation_handles(), loc="lower center", ncol=3, bbox_to_anchor=(0.5, 1.0))
+    fig.legend(handles=common.generation_handles(), loc="lower center", ncol=3, bbox_to_anchor=(0.5, 1.0),
+               title=style.group_label(common.CRUSHED_GROUP))
     fig.subplots_adjust(left=0.0, right=0.96, bottom=0.02, top=0.94, wspace=0.08, hspace=0.15)
     caption = ("Particle crushing after the direct shear test, group q0 = 5.5 MPa, one panel per axial "
                "stress σn: every particle of the final state, marker size from its radius. Grey "

@@ -53,7 +53,8 @@ def main(argv=None):
         ax.set_xlabel("x, shear direction (mm)")
         ax.set_ylabel("z (mm)")
         ax.tick_params(labelbottom=True, labelleft=True)
-    fig.legend(handles=common.generation_handles(), loc="lower center", ncol=3, bbox_to_anchor=(0.5, 1.0))
+    fig.legend(handles=common.generation_handles(), loc="lower center", ncol=3, bbox_to_anchor=(0.5, 1.0),
+               title=style.group_label(common.CRUSHED_GROUP))
     fig.tight_layout()
     caption = ("Particle crushing after the direct shear test, group q0 = 5.5 MPa, one panel per axial "
                "stress σn: section of the final state by the vertical mid-plane y = 0. Each sphere the "
