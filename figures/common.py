@@ -452,12 +452,16 @@ def rose_figure(plane: str, stem: str, what: str, argv=None) -> None:
                         va="center")
     figure_legend(fig, list(axes.ravel()), title=style.sigma_label(sigma))
     fig.tight_layout(h_pad=3.0 + 0.6 * len(runs))
+    ref = max(runs, key=lambda r: len(r.load().snapshots)).load()
+    snap_text = (", ".join(f"{sn.shear_displacement * 1e3:.1f}" for sn in ref.snapshots) + " mm, i.e. "
+                 + ", ".join(f"{100 * sn.shear_displacement / ref.box_width:.0f}" for sn in ref.snapshots)
+                 + " % of the box width")
     caption = (f"Contact force roses in the {what} ({h_name}–{v_name}) projection, {style.sigma_label(sigma)}"
                f"".replace("$\\sigma_n$", "σn") +
                f": mean contact force per 10° sector of the contact-normal direction projected on the "
                f"{h_name}–{v_name} plane (centrosymmetric: each contact counts at θ and θ + 180°), normal "
-               f"force (top) and tangential force (bottom), at the snapshots of 0, 10 and 20 % of the box "
-               f"width; groups overlaid in their colours (particle–particle contacts only; analysis.fabric). "
+               f"force (top) and tangential force (bottom), at the snapshots u = {snap_text} (the paper's: 0, 10 "
+               f"and 20 %); groups overlaid in their colours (particle–particle contacts only; analysis.fabric). "
                f"θ is measured from +{h_name} towards +{v_name}. Under each rose: the second-order Fourier "
                f"anisotropy f(θ) = f0·[1 + a·cos 2(θ − θa)] of each group.")
     finish(fig, args, stem, caption, runs, m, "Fourier fits:\n\n" + "\n".join(table))
