@@ -7,9 +7,10 @@ set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
 what="${1:-main}"
 
-# Debian packages the project needs (build, tests, benchmark).
+# Debian packages the project needs (build, tests, benchmark, workflow and figures).
 PACKAGES=(cmake g++ ninja-build pkg-config git libeigen3-dev libyaml-cpp-dev libcli11-dev
-          libhdf5-dev nlohmann-json3-dev libgtest-dev libgmock-dev python3-h5py python3-numpy)
+          libhdf5-dev nlohmann-json3-dev libgtest-dev libgmock-dev python3-h5py python3-numpy
+          python3-scipy python3-matplotlib python3-yaml python3-jsonschema python3-pytest snakemake)
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -28,6 +29,8 @@ if [ ! -f "$BUILD/build.ninja" ]; then
 fi
 cmake --build "$BUILD" -j "$(nproc)"
 export PATH="$PWD/$BUILD/engine:$PATH"
+# The workflow (workflow/Snakefile, docs/workflow.md); its rules call Snakemake's own Python.
+SNAKEMAKE=(snakemake --cores "$(nproc)" --rerun-incomplete --keep-going --config build_dir="$BUILD")
 
 case "$what" in
   main)
@@ -36,12 +39,25 @@ case "$what" in
     crushbox scene examples/scenes/drop_on_floor.yaml -o results/demo_drop.h5
     echo "== benchmark: the peers' workload (self-built packings), particle-steps per second"
     crushbox bench | tee results/bench.txt
+    echo "== workflow, default profile: every figure and the claims -> results/default/index.html"
+    "${SNAKEMAKE[@]}" --configfile config/profiles/default.yaml
+    echo "== open results/default/index.html (claims: results/default/claims.md)"
     ;;
   test)
     # Tests run side by side and some use 2-3 threads each: passive waiting keeps an
     # oversubscribed OpenMP team from spinning against its own tests (results unchanged).
     export OMP_WAIT_POLICY=PASSIVE
     ctest --test-dir "$BUILD" -j "$(nproc)" --output-on-failure
+    # pytest: analysis metrics and claims on synthetic data, figures, the workflow (run plan,
+    # dry run of the paper and overlay profiles, snakemake --lint, the config schema).
+    echo "== pytest"
+    /usr/bin/python3 -m pytest -q tests/analysis tests/figures tests/workflow
+    echo "== workflow, smoke profile -> results/smoke/index.html"
+    "${SNAKEMAKE[@]}" --configfile config/profiles/smoke.yaml
+    echo "== workflow, paper profile: dry run"
+    snakemake -n --quiet rules --cores 2
+    echo "== workflow, smoke profile through SLURM (one-node local cluster)"
+    CRUSHBOX_BUILD="$BUILD" bash tests/workflow/test_slurm.sh
     ;;
   *)
     echo "usage: bash scripts/run.sh main|test" >&2

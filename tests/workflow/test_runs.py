@@ -1,0 +1,118 @@
+"""The run plan (workflow/scripts/runs.py) of the paper profile and the overlays."""
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+
+from runs import Plan, deep_merge, group_q0
+
+REPO = Path(__file__).resolve().parents[2]
+
+
+def load(*overlays):
+    cfg = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    for o in overlays:
+        cfg = deep_merge(cfg, yaml.safe_load((REPO / "config" / "profiles" / f"{o}.yaml").read_text()))
+    return cfg
+
+
+def test_deep_merge_merges_mappings_and_replaces_lists():
+    a = {"x": {"y": 1, "z": [1, 2]}, "k": 1}
+    b = {"x": {"z": [3]}, "n": 2}
+    assert deep_merge(a, b) == {"x": {"y": 1, "z": [3]}, "k": 1, "n": 2}
+    assert a == {"x": {"y": 1, "z": [1, 2]}, "k": 1}
+
+
+def test_group_names():
+    assert group_q0("unbreakable") is None
+    assert group_q0("q3.75") == 3.75
+    with pytest.raises(ValueError):
+        group_q0("q3.7")
+
+
+def test_paper_matrix():
+    plan = Plan(load())
+    main = [e for e in plan.runs if e["kind"] == "main"]
+    assert len(main) == 24
+    assert {e["group"] for e in main} == {"unbreakable", "q3.00", "q3.75", "q4.50", "q5.00", "q5.50"}
+    # one specimen per axial stress, shared by every group at that stress
+    assert {e["state"] for e in main} == {"s150", "s200", "s250", "s300"}
+    by_state = {}
+    for e in main:
+        by_state.setdefault(e["state"], set()).add(e["group"])
+    assert all(len(g) == 6 for g in by_state.values())
+    e = next(e for e in main if e["name"] == "q3.00_s250")
+    assert e["config"]["crushing"]["q0_MPa"] == 3.0 and e["config"]["crushing"]["unbreakable"] is False
+    assert e["config"]["axial_stress_kPa"] == 250 and e["shear_velocity_mm_s"] == 50
+    assert e["result"] == "results/paper/runs/q3.00_s250.h5"
+    assert e["summary"] == "results/paper/summaries/q3.00_s250.json"
+    u = next(e for e in main if e["name"] == "unbreakable_s150")
+    assert "crushing" not in u["config"] and u["q0_MPa"] is None
+
+
+def test_prepare_keys_equal_within_a_state():
+    """The engine refuses a state prepared with other specimen/consolidation settings."""
+    plan = Plan(load())
+    keys = ["seed", "axial_stress_kPa", "box", "specimen", "contact", "dynamics", "compression",
+            "consolidation", "servo"]
+    for e in plan.simulations():
+        st = plan.states[e["state"]]
+        for k in keys:
+            assert e["config"].get(k) == st.get(k), (e["name"], k)
+        assert e["config"]["shear"]["displacement_mm"] == st["shear"]["displacement_mm"]
+
+
+def test_issue6_runs_and_aliases():
+    plan = Plan(load())
+    rate = [e for e in plan.runs if e["kind"] == "rate"]
+    assert len(rate) == 6
+    x1 = [e for e in rate if e["velocity_factor"] == 1.0]
+    assert {e["alias_of"] for e in x1} == {"q3.00_s150", "unbreakable_s150"}
+    half = next(e for e in rate if e["name"] == "rate_q3.00_s150_x0.5")
+    assert half["alias_of"] is None and half["config"]["shear"]["velocity_mm_s"] == 25
+    assert half["state"] == "s150"
+    sc = {e["name"]: e for e in plan.runs if e["kind"] == "scaling"}
+    assert sc["scaling_q3.00_s150_on"]["alias_of"] == "q3.00_s150"
+    assert sc["scaling_q3.00_s150_off"]["config"]["crushing"]["inertial_mass_scaling"] is False
+    seeds = [e for e in plan.runs if e["kind"] == "seed"]
+    assert len(seeds) == 12
+    assert {e["state"] for e in seeds} == {"s150", "s300", "s150_seed2", "s150_seed3", "s300_seed2", "s300_seed3"}
+    assert all(e["alias_of"] for e in seeds if e["seed"] == 1)
+    # distinct simulations: 24 main + 3 validation + 4 rate + 1 scaling + 8 seed
+    assert len(plan.simulations()) == 40
+    assert len(plan.states) == 4 + 3 + 4
+
+
+def test_validation_runs():
+    plan = Plan(load())
+    v = [e for e in plan.runs if e["kind"] == "validation"]
+    assert [e["sigma_kPa"] for e in v] == [100, 200, 300]
+    c = v[0]["config"]
+    assert c["box"] == {"width_mm": 500, "height_mm": 300}
+    assert c["specimen"]["gradation"][0] == {"size_mm": 45, "percent_passing": 100}
+    assert c["shear"]["displacement_mm"] == 50
+
+
+@pytest.mark.parametrize("overlay", ["smoke", "default"])
+def test_overlays(overlay):
+    base = Plan(load())
+    plan = Plan(load(overlay))
+    assert plan.profile == overlay
+    assert plan.root == f"results/{overlay}"
+    # every figure and the claims need the full matrix
+    assert len([e for e in plan.runs if e["kind"] == "main"]) == 24
+    # the physics stays: contact law, density, porosity, particle size as in the paper profile
+    for a, b in zip(base.simulations(), plan.simulations()):
+        if a["kind"] == "main":
+            for k in ("contact", "dynamics"):
+                assert a["config"].get(k) == b["config"].get(k)
+            assert a["config"]["specimen"] == b["config"]["specimen"]
+
+
+def test_duplicate_names_rejected():
+    cfg = load()
+    cfg = copy.deepcopy(cfg)
+    cfg["main"]["axial_stresses_kPa"] = [150, 150.0]
+    with pytest.raises(ValueError):
+        Plan(cfg)

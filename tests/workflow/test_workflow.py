@@ -1,0 +1,104 @@
+"""The Snakemake workflow as a whole: the paper profile's DAG (dry run), the linter, and the
+config schema stopping a bad value with the key's name. Needs `snakemake` (Debian package)."""
+import json
+import os
+import shutil
+import subprocess
+from pathlib import Path
+
+import pytest
+
+REPO = Path(__file__).resolve().parents[2]
+SNAKEMAKE = shutil.which("snakemake")
+pytestmark = pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not installed")
+
+
+def snakemake(*args, cwd=REPO):
+    env = dict(os.environ, USER=os.environ.get("USER", "root"))
+    return subprocess.run([SNAKEMAKE, *args], cwd=cwd, capture_output=True, text=True, env=env)
+
+
+def job_counts(out: str) -> dict[str, int]:
+    counts, on = {}, False
+    for line in out.splitlines():
+        if line.startswith("job ") and "count" in line:
+            on = True
+            continue
+        if on:
+            parts = line.split()
+            if not parts or parts[0].startswith("---"):
+                continue
+            if parts[0] == "total":
+                break
+            counts[parts[0]] = int(parts[1])
+    return counts
+
+
+def dry_run(*configfiles, target=None):
+    args = ["-n", "--forceall", "--cores", "2", "--quiet", "rules"]
+    if configfiles:
+        args += ["--configfile", *configfiles]
+    if target:
+        args.append(target)
+    return snakemake(*args)
+
+
+def test_paper_profile_dry_run():
+    r = dry_run()
+    assert r.returncode == 0, r.stdout + r.stderr
+    c = job_counts(r.stdout + r.stderr)
+    # 4 main specimens + 4 seed-scatter specimens; 3 validation specimens
+    assert c["prepare"] == 8 and c["prepare_validation"] == 3
+    # 24 main + 4 rate (x0.5, x2 for two groups) + 1 scaling (off) + 8 seed (seeds 2, 3)
+    assert c["shear"] == 37 and c["shear_validation"] == 3
+    assert c["summarise"] == 40
+    for fig in ["fig04_psd", "fig05_validation", "fig06_fragments", "fig07_crushed_3d",
+                "fig08_crushed_section", "fig09_size_classes", "fig10_shear_stress",
+                "fig11_envelopes", "fig12_height_change", "fig13_rose_vertical", "fig14_rose_horizontal"]:
+        assert c[fig] == 1, fig
+    for rule in ["manifest", "claims", "index", "parameters", "fragments"]:
+        assert c[rule] == 1, rule
+    assert c["vtk"] == 24
+
+
+@pytest.mark.parametrize("profile", ["smoke", "default"])
+def test_overlay_dry_run(profile):
+    r = dry_run(f"config/profiles/{profile}.yaml")
+    assert r.returncode == 0, r.stdout + r.stderr
+    c = job_counts(r.stdout + r.stderr)
+    assert c["index"] == 1 and c["claims"] == 1
+
+
+def test_lint_clean_but_for_software_deployment():
+    """Every lint but one is fixed; the one left asks for a conda env or container per rule,
+    which this project does not use (its software comes from Debian packages, scripts/run.sh)."""
+    r = snakemake("--lint", "json", "--configfile", "config/profiles/smoke.yaml")
+    lints = json.loads(r.stdout)
+    titles = {l["title"] for item in lints["rules"] for l in item["lints"]}
+    titles |= {l["title"] for item in lints["snakefiles"] for l in item["lints"]}
+    assert titles <= {"Specify a conda environment or container for each rule."}, titles
+
+
+@pytest.mark.parametrize("overlay, key", [
+    ("main:\n  axial_stresses_kPa: [150, -200]\n", "['main']['axial_stresses_kPa'][1]"),
+    ("main:\n  groups: [unbreakable, q3]\n", "['main']['groups'][1]"),
+    ("threads: {prepare: 0}\n", "['threads']['prepare']"),
+    ("seeds: {enabled: yes, seeds: [1]}\n", "['seeds']['seeds']"),
+    ("shear_velocity_mm_s: 10\n", "'shear_velocity_mm_s' was unexpected"),
+    ("main:\n  run: {sheer: {velocity_mm_s: 10}}\n", "'sheer'"),
+])
+def test_schema_rejects_bad_value_naming_the_key(tmp_path, overlay, key):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(overlay)
+    r = dry_run("config/profiles/smoke.yaml", str(bad))
+    out = r.stdout + r.stderr
+    assert r.returncode != 0
+    assert "Error validating config file" in out, out
+    assert key in out, out
+
+
+def test_plan_errors_are_workflow_errors(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("vtk: {runs: [no_such_run]}\n")
+    r = dry_run("config/profiles/smoke.yaml", str(bad))
+    assert r.returncode != 0 and "vtk.runs" in r.stdout + r.stderr

@@ -1,0 +1,79 @@
+# Per-run analysis, the manifest, VTK export and the parameters table.
+
+
+rule summarise:
+    input:
+        result=f"{P}/runs/{{run}}.h5",
+        module="analysis/summarise.py",
+    output:
+        f"{P}/summaries/{{run}}.json",
+    params:
+        py=sys.executable,
+    log:
+        f"{P}/logs/summarise/{{run}}.log",
+    resources:
+        mem_mb=2000,
+        runtime=15,
+    shell:
+        "{params.py} -m analysis.summarise {input.result} -o {output} > {log} 2>&1"
+
+
+rule manifest:
+    # The single input of every figure script, the claims checker and the index
+    # (docs/pipeline.md). The commit is read when the manifest is written, not a param:
+    # a new commit alone does not rerun the figures.
+    input:
+        results=simulation_results(),
+        summaries=simulation_summaries(),
+        claims="config/claims.yaml",
+        script="workflow/scripts/make_manifest.py",
+    output:
+        f"{P}/manifest.json",
+    params:
+        py=sys.executable,
+        profile=config["profile"],
+        runs=json.dumps(PLAN.manifest_runs(), sort_keys=True),
+        description=config.get("description", ""),
+    log:
+        f"{P}/logs/manifest.log",
+    shell:
+        "{params.py} {input.script} --profile {params.profile} --description {params.description:q}"
+        " --runs-json {params.runs:q} --claims {input.claims} -o {output} > {log} 2>&1"
+
+
+rule vtk:
+    # ParaView export of one run's particle snapshots.
+    input:
+        result=f"{P}/runs/{{run}}.h5",
+        module="analysis/vtk.py",
+    output:
+        directory(f"{P}/vtk/{{run}}"),
+    params:
+        py=sys.executable,
+    log:
+        f"{P}/logs/vtk/{{run}}.log",
+    resources:
+        mem_mb=2000,
+        runtime=15,
+    shell:
+        "{params.py} -m analysis.vtk {input.result} --out-dir {output} > {log} 2>&1"
+
+
+rule parameters:
+    # Every engine parameter of every run, from the resolved configs in the result files
+    # (root attribute `config`), with units and sources from docs/shear.md.
+    input:
+        results=simulation_results(),
+        docs="docs/shear.md",
+        script="workflow/scripts/make_parameters.py",
+    output:
+        f"{P}/parameters.md",
+    params:
+        py=sys.executable,
+        profile=config["profile"],
+        runs=json.dumps(PLAN.manifest_runs(), sort_keys=True),
+    log:
+        f"{P}/logs/parameters.log",
+    shell:
+        "{params.py} {input.script} --profile {params.profile} --runs-json {params.runs:q} --docs {input.docs}"
+        " -o {output} > {log} 2>&1"

@@ -1,0 +1,52 @@
+# Helpers of the rules (no rules here: the linter wants functions and rules apart).
+# PLAN (workflow/scripts/runs.py) knows every state, run and manifest entry of the profile.
+
+
+def config_digest(name):
+    """Digest of the engine config of a state or run: a param of prepare/shear, so that a run
+    reruns when its config changes (Snakemake's params trigger) and not when its YAML file is
+    merely rewritten (the consumers take the file as ancient())."""
+    text = json.dumps(PLAN.run_config(name), sort_keys=True)
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def state_of(wildcards):
+    """The specimen (state file) a shear run starts from."""
+    return PLAN.state_path(PLAN.simulation(wildcards.run)["state"])
+
+
+def simulation_results():
+    return [PLAN.result_path(e["name"]) for e in PLAN.simulations()]
+
+
+def simulation_summaries():
+    return [PLAN.summary_path(e["name"]) for e in PLAN.simulations()]
+
+
+def vtk_outputs():
+    """VTK folders to export: vtk.runs (names) if given, else every run of vtk.kinds."""
+    v = config.get("vtk", {})
+    if not v.get("enabled", False):
+        return []
+    sims = PLAN.simulations()
+    if v.get("runs"):
+        names = {e["name"] for e in sims}
+        unknown = [n for n in v["runs"] if n not in names]
+        if unknown:
+            raise WorkflowError(f"config: vtk.runs: no such run in profile {config['profile']}: {', '.join(unknown)}")
+        return [f"{P}/vtk/{n}" for n in v["runs"]]
+    kinds = set(v.get("kinds", ["main"]))
+    return [f"{P}/vtk/{e['name']}" for e in sims if e["kind"] in kinds]
+
+
+def figure_outputs(name):
+    return [f"{FIG_DIR}/{name}.png", f"{FIG_DIR}/{name}.pdf", f"{FIG_DIR}/{name}.caption.md"]
+
+
+def figure_extra_inputs(name):
+    """Fig. 6 draws the engine's own fragment pattern."""
+    return {"fragments": f"{P}/fragments.json"} if name == "fig06_fragments" else {}
+
+
+def figure_extra_args(wildcards, input):
+    return f"--fragments {input.fragments}" if "fragments" in input.keys() else ""

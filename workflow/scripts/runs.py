@@ -1,0 +1,207 @@
+"""The run plan of a workflow profile: which specimens are prepared, which shear runs are
+made, and the engine run config of each (keys: docs/shear.md, docs/pipeline.md).
+
+Plain functions of the (validated, merged) Snakemake config, imported by the Snakefile and
+by make_run_config.py / make_manifest.py, and tested without Snakemake
+(tests/workflow/test_runs.py).
+
+Names (docs/workflow.md):
+  states   s{sigma}                 main specimen at one axial stress (main seed)
+           s{sigma}_seed{n}         another specimen (seed scatter)
+           validation_s{sigma}      validation box
+  runs     {group}_s{sigma}                     kind main
+           validation_s{sigma}                  kind validation
+           rate_{group}_s{sigma}_x{factor}      kind rate (factor 1 = the main run, if any)
+           scaling_{group}_s{sigma}_off         kind scaling (on = the main run, if any)
+           seed{n}_{group}_s{sigma}             kind seed (main seed = the main run, if any)
+A manifest entry whose run is the same simulation as a main run points at the main run's
+files ("alias_of"); only distinct simulations are run.
+"""
+from __future__ import annotations
+
+import copy
+import re
+
+GROUP_RE = re.compile(r"^(unbreakable|q([0-9]+\.[0-9]{2}))$")
+
+
+def deep_merge(base: dict, over: dict) -> dict:
+    """A new dict: base updated recursively by over (mappings merge, everything else replaces)."""
+    out = copy.deepcopy(base)
+    for k, v in over.items():
+        if isinstance(v, dict) and isinstance(out.get(k), dict):
+            out[k] = deep_merge(out[k], v)
+        else:
+            out[k] = copy.deepcopy(v)
+    return out
+
+
+def group_q0(group: str) -> float | None:
+    """q0 [MPa] from a group name (`q3.00` -> 3.0), None for `unbreakable`."""
+    m = GROUP_RE.match(group)
+    if not m:
+        raise ValueError(f"group name {group!r}: expected 'unbreakable' or 'q<MPa with two decimals>'")
+    return None if m.group(2) is None else float(m.group(2))
+
+
+def fmt_factor(f: float) -> str:
+    return f"{f:g}"
+
+
+def _stress(s) -> str:
+    return f"{s:g}"
+
+
+class Plan:
+    """states: {name: engine config}; runs: [entry], every manifest entry in order."""
+
+    def __init__(self, config: dict):
+        self.config = config
+        self.profile = config["profile"]
+        self.root = f"results/{self.profile}"
+        self.states: dict[str, dict] = {}
+        self.runs: list[dict] = []
+        self._build()
+
+    # -- paths ------------------------------------------------------------------------
+    def state_path(self, name: str) -> str:
+        return f"{self.root}/states/{name}.h5"
+
+    def result_path(self, name: str) -> str:
+        return f"{self.root}/runs/{name}.h5"
+
+    def summary_path(self, name: str) -> str:
+        return f"{self.root}/summaries/{name}.json"
+
+    # -- configs ----------------------------------------------------------------------
+    def _base(self, section: str, sigma, seed: int, description: str) -> dict:
+        cfg = {"description": description, "seed": int(seed), "axial_stress_kPa": sigma}
+        return deep_merge(cfg, self.config[section].get("run", {}))
+
+    def _crushing(self, group: str, scaling: bool | None = None) -> dict | None:
+        q0 = group_q0(group)
+        if q0 is None:
+            return None
+        c = {"unbreakable": False, "q0_MPa": q0}
+        c.update(copy.deepcopy(self.config.get("crushing", {})))
+        if scaling is not None:
+            c["inertial_mass_scaling"] = bool(scaling)
+        return c
+
+    def _add_state(self, name: str, cfg: dict) -> str:
+        if name in self.states and self.states[name] != cfg:
+            raise ValueError(f"state {name}: two different prepare configs")
+        self.states[name] = cfg
+        return name
+
+    def _main_state(self, sigma, seed: int) -> str:
+        main_seed = int(self.config["seed"])
+        name = f"s{_stress(sigma)}" if seed == main_seed else f"s{_stress(sigma)}_seed{seed}"
+        desc = f"{self.profile}: specimen at {_stress(sigma)} kPa, seed {seed}"
+        return self._add_state(name, self._base("main", sigma, seed, desc))
+
+    def _shear_entry(self, name, kind, group, sigma, seed, factor=1.0, scaling=None) -> dict:
+        state = self._main_state(sigma, seed)
+        cfg = copy.deepcopy(self.states[state])
+        v0 = float(cfg.get("shear", {}).get("velocity_mm_s", 50.0))
+        cfg["description"] = f"{self.profile}: {kind} run {name}"
+        if factor != 1.0:
+            cfg.setdefault("shear", {})["velocity_mm_s"] = v0 * factor
+        crushing = self._crushing(group, scaling)
+        if crushing is not None:
+            cfg["crushing"] = crushing
+        return {
+            "name": name, "kind": kind, "group": group, "q0_MPa": group_q0(group),
+            "sigma_kPa": sigma, "seed": int(seed), "shear_velocity_mm_s": v0 * factor,
+            "velocity_factor": factor,
+            "inertial_mass_scaling": None if crushing is None else crushing.get("inertial_mass_scaling", True),
+            "state": state, "config": cfg,
+        }
+
+    def _add(self, entry: dict, alias_of: str | None = None) -> None:
+        run = alias_of or entry["name"]
+        entry["alias_of"] = alias_of
+        entry["result"] = self.result_path(run)
+        entry["summary"] = self.summary_path(run)
+        self.runs.append(entry)
+
+    def _build(self) -> None:
+        c = self.config
+        seed = int(c["seed"])
+        main = {}
+        for sigma in c["main"]["axial_stresses_kPa"]:
+            for group in c["main"]["groups"]:
+                e = self._shear_entry(f"{group}_s{_stress(sigma)}", "main", group, sigma, seed)
+                main[(group, sigma, seed)] = e
+                self._add(e)
+
+        def alias(group, sigma, s, e):
+            """The main run's name if e is the same simulation, else None."""
+            m = main.get((group, sigma, s))
+            return m["name"] if m is not None and m["config"] | {"description": ""} == e["config"] | {"description": ""} else None
+
+        v = c.get("validation", {})
+        if v.get("enabled", False):
+            for sigma in v["axial_stresses_kPa"]:
+                name = f"validation_s{_stress(sigma)}"
+                cfg = self._base("validation", sigma, seed, f"{self.profile}: validation box at {_stress(sigma)} kPa")
+                self._add_state(name, cfg)
+                self._add({"name": name, "kind": "validation", "group": "validation", "q0_MPa": None,
+                           "sigma_kPa": sigma, "seed": seed,
+                           "shear_velocity_mm_s": float(cfg.get("shear", {}).get("velocity_mm_s", 50.0)),
+                           "velocity_factor": 1.0, "inertial_mass_scaling": None,
+                           "state": name, "config": cfg})
+
+        r = c.get("rate", {})
+        if r.get("enabled", False):
+            sigma = r["axial_stress_kPa"]
+            for group in r["groups"]:
+                for f in r["factors"]:
+                    e = self._shear_entry(f"rate_{group}_s{_stress(sigma)}_x{fmt_factor(f)}", "rate",
+                                          group, sigma, seed, factor=float(f))
+                    self._add(e, alias(group, sigma, seed, e))
+
+        s = c.get("scaling", {})
+        if s.get("enabled", False):
+            group, sigma = s["group"], s["axial_stress_kPa"]
+            if group_q0(group) is None:
+                raise ValueError("scaling.group must be a breakable group")
+            on = self._shear_entry(f"scaling_{group}_s{_stress(sigma)}_on", "scaling", group, sigma, seed, scaling=True)
+            self._add(on, alias(group, sigma, seed, on))
+            off = self._shear_entry(f"scaling_{group}_s{_stress(sigma)}_off", "scaling", group, sigma, seed, scaling=False)
+            self._add(off, alias(group, sigma, seed, off))
+
+        sd = c.get("seeds", {})
+        if sd.get("enabled", False):
+            for sigma in sd["axial_stresses_kPa"]:
+                for group in sd["groups"]:
+                    for n in sd["seeds"]:
+                        e = self._shear_entry(f"seed{n}_{group}_s{_stress(sigma)}", "seed", group, sigma, int(n))
+                        self._add(e, alias(group, sigma, int(n), e))
+
+        names = [e["name"] for e in self.runs]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ValueError(f"run names used twice: {sorted(dup)}")
+
+    # -- views ------------------------------------------------------------------------
+    def simulations(self) -> list[dict]:
+        """The entries that are run (not aliases), one per result file."""
+        return [e for e in self.runs if e["alias_of"] is None]
+
+    def simulation(self, name: str) -> dict:
+        for e in self.simulations():
+            if e["name"] == name:
+                return e
+        raise KeyError(f"no shear run named {name!r} in profile {self.profile}")
+
+    def run_config(self, name: str) -> dict:
+        """Engine config of a state (prepare) or a run (shear) by name."""
+        if name in self.states:
+            return self.states[name]
+        return self.simulation(name)["config"]
+
+    def manifest_runs(self) -> list[dict]:
+        keys = ("name", "kind", "group", "q0_MPa", "sigma_kPa", "seed", "shear_velocity_mm_s",
+                "velocity_factor", "inertial_mass_scaling", "alias_of", "state", "result", "summary")
+        return [{k: e[k] for k in keys} for e in self.runs]
