@@ -1,27 +1,31 @@
 # Default profile: what `bash scripts/run.sh main` runs. Every figure and the claims at the
 # paper's geometry (88 x 88 x 56 mm, 3,611 spheres, the full 6 x 4 matrix, 17.6 mm of shear)
-# in under 2 hours on 2 cores. To get there it departs from the paper profile in three
+# in about 1.5-2 hours on 2 free cores. To get there it departs from the paper profile in
 # declared ways (docs/workflow.md has the measurements behind them):
-#   - shear velocity 1000 mm/s instead of 50 (20x; inertial number about 1e-2 instead of
-#     <= 6e-4: faster than quasi-static, stated on every figure caption and the index);
+#   - shear velocity 500 mm/s instead of 50 (10x; inertial number about 6e-3 instead of
+#     <= 6e-4): NOT quasi-static. Measured at 150 kPa: tau/sigma at 3 mm is 0.96 at 50 mm/s,
+#     1.9 at 250 mm/s, 3.3 at 500 mm/s, 7 at 1000 mm/s (docs/workflow.md); the captions and
+#     the index give each run's velocity and inertial number;
 #   - consolidation to an unbalanced-force ratio of 1e-2 instead of 1e-5, after a 4x faster
-#     frictionless compaction (the specimen is still creeping slightly when shear starts);
-#   - a smaller validation box (300 x 300 x 180 mm, about 2,900 particles instead of 14,000)
-#     sheared 50 mm at 500 mm/s.
+#     frictionless compaction (898,200 steps instead of ~4.4 million);
+#   - a smaller validation box (300 x 300 x 180 mm instead of 500 x 500 x 300) at 500 mm/s;
+#   - of the issue-6 studies only the rate series (unbreakable, 250/500/1000 mm/s); the
+#     inertial-mass-scaling pair and the seed scatter run in the paper profile.
 #   snakemake --cores 2 --configfile config/profiles/default.yaml
 profile: default
 description: >-
   Default profile: the paper's box and matrix (88 x 88 x 56 mm, 3,611 spheres, 6 groups x 4
-  axial stresses, 17.6 mm) sheared at 1000 mm/s (20x the paper profile's 50 mm/s; inertial
-  number about 1e-2) from specimens consolidated to UFR 1e-2 (paper: 1e-5); validation box
-  300 x 300 x 180 mm (paper: 500 x 500 x 300) at 500 mm/s.
+  axial stresses, 17.6 mm) sheared at 500 mm/s, 10x the paper profile's 50 mm/s (inertial
+  number about 6e-3; not quasi-static: the measured shear stress is rate dependent at this
+  velocity, see docs/workflow.md), from specimens consolidated to UFR 1e-2 (paper: 1e-5);
+  validation box 300 x 300 x 180 mm (paper: 500 x 500 x 300) at 500 mm/s.
 
 main:
   run:
     compression: {platen_velocity_mm_s: 2000}
     consolidation: {ufr_target: 1.0e-2}
     servo: {max_velocity_mm_s: 2000}
-    shear: {velocity_mm_s: 1000}
+    shear: {velocity_mm_s: 500}
 
 validation:
   run:
@@ -33,7 +37,7 @@ validation:
 
 threads: {prepare: 1, shear: 1, validation: 1}
 
-# rate and scaling as in the paper profile (around the default velocity); seed scatter at
-# 150 kPa only.
-seeds: {axial_stresses_kPa: [150]}
+rate: {groups: [unbreakable]}
+scaling: {enabled: false}
+seeds: {enabled: false}
 vtk: {kinds: [main]}

@@ -43,8 +43,12 @@ rm -rf "$OUT"
 mkdir -p .snakemake
 marker="$(mktemp -p .snakemake slurm-test.XXXXXX)"
 t0=$SECONDS
-snakemake --profile workflow/profiles/slurm --configfile config/profiles/smoke.yaml \
-  --config profile="$PROFILE_NAME" build_dir="$BUILD" "$@"
+# The profile's thread counts are for paper-scale specimens; the smoke ones (a few hundred
+# particles) run fastest on one thread each, and the local node has only 2 CPUs.
+export OMP_WAIT_POLICY=PASSIVE
+snakemake --profile workflow/profiles/slurm \
+  --set-threads prepare=1 shear=1 prepare_validation=1 shear_validation=1 \
+  --configfile config/profiles/smoke.yaml "$@" --config profile="$PROFILE_NAME" build_dir="$BUILD"
 echo "test_slurm: workflow through SLURM in $((SECONDS - t0)) s"
 
 # Outputs: the index, every figure with its caption, claims, parameters, manifest.

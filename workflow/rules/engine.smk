@@ -13,7 +13,7 @@ rule build_engine:
         build=lambda w, output: os.path.dirname(os.path.dirname(output[0])),
     log:
         f"{P}/logs/build_engine.log",
-    threads: workflow.cores
+    threads: 4  # scaled down to --cores when fewer
     shell:
         "(test -f {params.build}/build.ninja || cmake -S . -B {params.build} -G Ninja -DCMAKE_BUILD_TYPE=Release)"
         " > {log} 2>&1 && cmake --build {params.build} -j {threads} >> {log} 2>&1"

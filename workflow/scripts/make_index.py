@@ -237,9 +237,9 @@ def main(argv=None) -> int:
         f"{len({r['result'] for r in runs})} simulations</td></tr>",
         "</table>",
         run_table(runs),
-        "<nav><a href=\"#claims\">claims</a><a href=\"#figures\">figures</a>"
-        + ("<a href=\"parameters.md\">parameters</a>" if a.parameters else "")
-        + "<a href=\"manifest.json\">manifest</a></nav>",
+        '<nav><a href="#claims">claims</a><a href="#figures">figures</a>'
+        + (f'<a href="#parameters">parameters</a><a href="{rel(a.parameters)}">parameters.md</a>' if a.parameters else "")
+        + f'<a href="{rel(a.manifest)}">manifest.json</a></nav>',
     ]
 
     h.append('<h2 id="claims">Claims (SPEC §4)</h2>')
