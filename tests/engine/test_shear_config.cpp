@@ -166,3 +166,32 @@ TEST(ShearCommand, BadConfigExitsTwoAndWritesNothing) {
   EXPECT_EQ(files, 0u);
   fs::remove_all(dir);
 }
+
+TEST(ShearConfig, CrushingDefaultsAndSeed) {
+  const LoadedShearConfig l = parse_shear_config("seed: 9\ncrushing:\n  unbreakable: false\n  q0_MPa: 3.0\n", "run.yaml");
+  const shear::ShearConfig& c = l.cfg;
+  EXPECT_FALSE(c.unbreakable);
+  EXPECT_DOUBLE_EQ(c.crushing.strength.q0, 3.0e6);
+  EXPECT_DOUBLE_EQ(c.crushing.strength.m, 3.3);
+  EXPECT_DOUBLE_EQ(c.crushing.strength.d0, 3.0e-3);
+  EXPECT_DOUBLE_EQ(c.crushing.d_lim, 1.0e-3);
+  EXPECT_FALSE(c.crushing.strength.deterministic);
+  EXPECT_EQ(c.crushing.seed, 9u);  // the specimen seed unless given
+  EXPECT_EQ(c.crushing.check_every, 1);
+  EXPECT_TRUE(c.crushing.inertial_mass_scaling);
+  EXPECT_DOUBLE_EQ(c.crushing.growth_stress_limit, 5.0 * c.axial_stress);
+  EXPECT_TRUE(parse_shear_config("seed: 3\n", "run.yaml").cfg.unbreakable);
+  const LoadedShearConfig again = shear_config_from_json(l.resolved, "resolved");
+  EXPECT_EQ(again.resolved, l.resolved);
+  // The crushing keys do not take part in the prepare check: every group shears one state.
+  EXPECT_EQ(prepare_mismatch(l.resolved, parse_shear_config("seed: 9\n", "run.yaml").resolved), "");
+}
+
+TEST(ShearConfigErrors, CrushingKeys) {
+  EXPECT_NE(error_of("crushing:\n  q0: 3\n").find("run.yaml:2: crushing.q0: unknown key"), std::string::npos);
+  EXPECT_NE(error_of("crushing:\n  unbreakable: maybe\n").find("run.yaml:2: crushing.unbreakable: expected true or false"),
+            std::string::npos);
+  EXPECT_NE(error_of("crushing:\n  q0_MPa: -1\n").find("run.yaml:2: crushing.q0_MPa: must be > 0"), std::string::npos);
+  EXPECT_NE(error_of("crushing:\n  growth_ramp: cubic\n").find("crushing.growth_ramp: must be smoothstep or linear"),
+            std::string::npos);
+}

@@ -1,7 +1,8 @@
 // `crushbox shear` on the consolidated smoke specimen (fixture from test_shear_prepare):
 // the servo holds the axial stress (mean deviation < 1 %), no particle leaves the box,
 // provenance is recorded, and a run killed (SIGKILL) and resumed gives the bytes of the
-// uninterrupted run, also across thread counts.
+// uninterrupted run, also across thread counts — with crushing on (smoke_resume.yaml), so
+// that crushing is shown thread-independent (2 threads vs 1) and resumable mid-growth.
 #include <signal.h>
 
 #include <chrono>
@@ -121,6 +122,26 @@ TEST(ShearRun, KilledAndResumedEqualsUninterrupted) {
   ASSERT_GT(a.size(), 1000u);
   EXPECT_TRUE(a == b) << "resumed result differs from the uninterrupted run (" << a.size() << " vs " << b.size()
                       << " bytes)";
+
+  // The run crushes (the config's weak particles): balances and energy bookkeeping.
+  h5::File f = h5::File::open(ref);
+  const h5::Group c = f.root().group("crushing");
+  const std::int64_t events = c.attr_int64("events");
+  EXPECT_GT(events, 10);
+  const double m0 = c.attr_double("mass_initial"), m1 = c.attr_double("mass_final");
+  const double v0 = c.attr_double("volume_initial"), v1 = c.attr_double("volume_final");
+  const double missing = c.attr_double("missing_volume");
+  std::printf("[measured] crush events %lld, mass balance %.3e, volume balance (incl. growing) %.3e, "
+              "growing %lld\n", static_cast<long long>(events), m1 / m0 - 1.0, (v1 + missing) / v0 - 1.0,
+              static_cast<long long>(c.attr_int64("growing_children")));
+  EXPECT_NEAR(m1 / m0, 1.0, 1e-12);
+  EXPECT_NEAR((v1 + missing) / v0, 1.0, 1e-12);
+  std::printf("[measured] wall work %.3e J, growth work %.3e J, kinetic energy injected: total %.3e J, max %.3e J, "
+              "largest overlap/r %.3e\n", c.attr_double("wall_work"), c.attr_double("growth_work_total"),
+              c.attr_double("kinetic_energy_injected_total"), c.attr_double("kinetic_energy_injected_max"),
+              c.attr_double("max_overlap_ratio"));
+  const auto ev = f.root().group("crush_events").read<std::int64_t>("child_ids");
+  EXPECT_EQ(static_cast<std::int64_t>(ev.rows()), events);
 }
 
 TEST(ShearRun, StateFromAnotherConsolidationIsRefused) {

@@ -20,7 +20,7 @@ void Particles::add_with_id(ParticleId pid, const ParticleInit& p) {
   if (!(p.mass_scale >= 1.0)) throw std::invalid_argument("mass_scale must be >= 1");
   if (pid >= static_cast<ParticleId>(slot_.size())) slot_.resize(pid + 1, -1);
   slot_[pid] = static_cast<std::int64_t>(id.size());
-  const double mass = p.density * sphere_volume(p.radius);
+  const double mass = p.mass > 0.0 ? p.mass : p.density * sphere_volume(p.radius);
   id.push_back(pid);
   parent.push_back(p.parent);
   generation.push_back(p.generation);

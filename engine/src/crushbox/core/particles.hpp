@@ -24,6 +24,9 @@ struct ParticleInit {
   // Inertial-mass scaling factor (>= 1): the integrator divides by scale·m. Reported
   // masses and gravity stay physical. 1 = off.
   double mass_scale = 1.0;
+  // Physical mass [kg] if > 0 (fragments: exactly a quarter of the parent's, which
+  // density·V at the grown radius gives only to rounding), else density·V(radius).
+  double mass = 0.0;
 };
 
 class Particles {
@@ -73,5 +76,11 @@ class Particles {
 };
 
 inline double sphere_volume(double r) { return 4.0 / 3.0 * 3.14159265358979323846 * r * r * r; }
+
+// Kinetic energy ½ m v² + ½ (2/5 m r²) ω² of a solid sphere with physical mass m [kg],
+// radius r [m], velocity v [m/s], spin ω [rad/s] [J].
+inline double sphere_kinetic_energy(double m, double r, const Vec3& v, const Vec3& w) {
+  return 0.5 * m * v.squaredNorm() + 0.5 * 0.4 * m * r * r * w.squaredNorm();
+}
 
 }  // namespace crushbox

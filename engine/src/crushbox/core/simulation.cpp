@@ -725,8 +725,7 @@ std::vector<std::uint16_t> Simulation::coordination() const {
 double Simulation::kinetic_energy() const {
   double e = 0.0;
   for (std::size_t k = 0; k < particles.size(); ++k) {
-    const double m = particles.m[k], r = particles.r[k];
-    e += 0.5 * m * particles.v[k].squaredNorm() + 0.5 * 0.4 * m * r * r * particles.w[k].squaredNorm();
+    e += sphere_kinetic_energy(particles.m[k], particles.r[k], particles.v[k], particles.w[k]);
   }
   return e;
 }

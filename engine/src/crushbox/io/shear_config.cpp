@@ -86,7 +86,7 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
   const Value top_v{root, root.Mark(), ""};
   const MapView top(c, top_v,
                     {"description", "seed", "axial_stress_kPa", "box", "specimen", "contact", "dynamics", "compression",
-                     "consolidation", "servo", "shear", "output", "run"});
+                     "consolidation", "servo", "shear", "crushing", "output", "run"});
   if (const Value* v = top.find("description")) cfg.description = as_string(c, *v);
   {
     const std::int64_t s = top.integer("seed", 1);
@@ -265,6 +265,44 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
   else
     cfg.flap_length = std::max(0.020, cfg.shear_displacement + 2.0 * dmax);
 
+  // crushing
+  const MapView cr(c, section(top, "crushing"),
+                   {"unbreakable", "q0_MPa", "weibull_modulus", "d0_mm", "d_lim_mm", "deterministic", "seed",
+                    "check_every_steps", "growth_steps", "growth_ramp", "growth_pause_stress_ratio",
+                    "inertial_mass_scaling"});
+  auto flag = [&](const MapView& m, const char* key, bool def) {
+    const Value* v = m.find(key);
+    return v && !v->node.IsNull() ? as_bool(c, *v) : def;
+  };
+  cfg.unbreakable = flag(cr, "unbreakable", true);
+  CrushParams& crp = cfg.crushing;
+  crp.strength.q0 = cr.number("q0_MPa", 5.5) * 1e6;
+  check(c, cr, "q0_MPa", crp.strength.q0 > 0.0, "must be > 0 [MPa]");
+  crp.strength.m = cr.number("weibull_modulus", 3.3);
+  check(c, cr, "weibull_modulus", crp.strength.m > 0.0, "must be > 0");
+  crp.strength.d0 = cr.number("d0_mm", 3.0) * 1e-3;
+  check(c, cr, "d0_mm", crp.strength.d0 > 0.0, "must be > 0 [mm]");
+  crp.d_lim = cr.number("d_lim_mm", 1.0) * 1e-3;
+  check(c, cr, "d_lim_mm", crp.d_lim >= 0.0, "must be >= 0 [mm]");
+  crp.strength.deterministic = flag(cr, "deterministic", false);
+  {
+    const std::int64_t s = cr.integer("seed", static_cast<std::int64_t>(cfg.seed));
+    check(c, cr, "seed", s >= 0, "must be >= 0");
+    crp.seed = static_cast<std::uint64_t>(s);
+  }
+  crp.check_every = cr.integer("check_every_steps", 1);
+  check(c, cr, "check_every_steps", crp.check_every >= 1, "must be >= 1");
+  crp.growth_steps = cr.integer("growth_steps", 100000);
+  check(c, cr, "growth_steps", crp.growth_steps >= 1, "must be >= 1");
+  const double pause = cr.number("growth_pause_stress_ratio", 5.0);
+  check(c, cr, "growth_pause_stress_ratio", pause > 0.0, "must be > 0 (multiple of axial_stress_kPa)");
+  crp.growth_stress_limit = pause * cfg.axial_stress;
+  std::string ramp = "smoothstep";
+  if (const Value* v = cr.find("growth_ramp"); v && !v->node.IsNull()) ramp = as_string(c, *v);
+  check(c, cr, "growth_ramp", ramp == "smoothstep" || ramp == "linear", "must be smoothstep or linear");
+  crp.ramp = ramp == "linear" ? GrowthRamp::linear : GrowthRamp::smoothstep;
+  crp.inertial_mass_scaling = flag(cr, "inertial_mass_scaling", true);
+
   // output
   const MapView op(c, section(top, "output"), {"series_every_mm", "snapshots_mm"});
   cfg.series_every = op.number("series_every_mm", 0.05) * 1e-3;
@@ -337,6 +375,18 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
   out["shear"] = {{"velocity_mm_s", cfg.shear_velocity * 1e3},
                   {"displacement_mm", cfg.shear_displacement * 1e3},
                   {"flap_length_mm", cfg.flap_length * 1e3}};
+  out["crushing"] = {{"unbreakable", cfg.unbreakable},
+                     {"q0_MPa", crp.strength.q0 * 1e-6},
+                     {"weibull_modulus", crp.strength.m},
+                     {"d0_mm", crp.strength.d0 * 1e3},
+                     {"d_lim_mm", crp.d_lim * 1e3},
+                     {"deterministic", crp.strength.deterministic},
+                     {"seed", crp.seed},
+                     {"check_every_steps", crp.check_every},
+                     {"growth_steps", crp.growth_steps},
+                     {"growth_ramp", ramp},
+                     {"growth_pause_stress_ratio", pause},
+                     {"inertial_mass_scaling", crp.inertial_mass_scaling}};
   out["output"] = {{"series_every_mm", cfg.series_every * 1e3}, {"snapshots_mm", snaps}};
   out["run"] = {{"checkpoint_interval_s", cfg.checkpoint_interval},
                 {"rebuild_every_steps", cfg.rebuild_every},

@@ -66,6 +66,7 @@ void write_series(h5::Group& parent, const std::string& name, const std::vector<
   col("inertial_number", [](const SeriesRow& r) { return r.inertial_number; });
   col("platen_contacts", [](const SeriesRow& r) { return r.platen_contacts; });
   col("outside", [](const SeriesRow& r) { return r.outside; });
+  col("wall_work", [](const SeriesRow& r) { return r.wall_work; });
   std::vector<std::int64_t> cr;
   for (const SeriesRow& r : rows) cr.insert(cr.end(), r.crush, r.crush + 4);
   g.write_rows("crush_events", cr, 4);
@@ -86,12 +87,13 @@ std::vector<SeriesRow> read_series(const h5::Group& parent, const std::string& n
              po = d("porosity"), ke = d("kinetic_energy"), ufr = d("unbalanced_force_ratio"), z = d("coordination"),
              in = d("inertial_number");
   const auto cr = g.read<std::int64_t>("crush_events").data;
+  const auto ww = g.has("wall_work") ? d("wall_work") : std::vector<double>(n, 0.0);
   for (std::size_t k = 0; k < n; ++k) {
     SeriesRow& r = rows[k];
     r.step = step[k]; r.time = t[k]; r.stage = stage[k]; r.displacement = u[k]; r.tau_nominal = tn[k];
     r.tau_corrected = tc[k]; r.sigma_axial = sa[k]; r.height = h[k]; r.height_change = dh[k]; r.porosity = po[k];
     r.particles = pc[k]; r.kinetic_energy = ke[k]; r.ufr = ufr[k]; r.coordination = z[k]; r.inertial_number = in[k];
-    r.platen_contacts = plc[k]; r.outside = out[k];
+    r.platen_contacts = plc[k]; r.outside = out[k]; r.wall_work = ww[k];
     for (int c = 0; c < 4; ++c) r.crush[c] = cr[4 * k + c];
   }
   return rows;
@@ -103,12 +105,12 @@ std::string index_name(std::size_t k) {
   return buf;
 }
 
-void write_snapshot_particles(h5::Group& g, const std::vector<ParticleId>& id, const std::vector<Vec3>& x,
-                              const std::vector<double>& r, const std::vector<std::int32_t>& gen) {
-  g.write("id", id);
-  g.write_rows("x", flat(x), 3);
-  g.write("r", r);
-  g.write("generation", gen);
+void write_snapshot_particles(h5::Group& g, const Snapshot& s) {
+  g.write("id", s.id);
+  g.write_rows("x", flat(s.x), 3);
+  g.write("r", s.r);
+  g.write("generation", s.generation);
+  g.write("parent", s.parent);
 }
 
 void write_snapshots(h5::Group& root, const std::vector<Snapshot>& snaps) {
@@ -135,7 +137,7 @@ void write_snapshots(h5::Group& root, const std::vector<Snapshot>& snaps) {
     cg.write_rows("point", pt, 3); cg.write_rows("normal", nr, 3); cg.write("fn", fn);
     cg.write_rows("ft", ft, 3); cg.write_rows("moment", mo, 3); cg.write("overlap", ov);
     h5::Group pg = g.create_group("particles");
-    write_snapshot_particles(pg, s.id, s.x, s.r, s.generation);
+    write_snapshot_particles(pg, s);
   }
 }
 
@@ -166,9 +168,71 @@ std::vector<Snapshot> read_snapshots(const h5::Group& root) {
     s.x = unflat(pg.read<double>("x"));
     s.r = pg.read<double>("r").data;
     s.generation = pg.read<std::int32_t>("generation").data;
+    s.parent = pg.has("parent") ? pg.read<std::int64_t>("parent").data : std::vector<ParticleId>(s.id.size(), -1);
     out.push_back(std::move(s));
   }
   return out;
+}
+
+// The crush-event table (docs/shear.md): one row per crush, in the order they happened.
+void write_crush_events(h5::Group& parent, const std::string& name, const std::vector<CrushEvent>& ev) {
+  h5::Group g = parent.create_group(name);
+  g.set_attr("rows", static_cast<std::int64_t>(ev.size()));
+  auto col = [&](const char* n, auto get) {
+    using T = decltype(get(CrushEvent{}));
+    std::vector<T> v;
+    for (const CrushEvent& e : ev) v.push_back(get(e));
+    g.write(n, v);
+  };
+  col("step", [](const CrushEvent& e) { return e.step; });
+  col("shear_displacement", [](const CrushEvent& e) { return e.displacement; });
+  col("parent_id", [](const CrushEvent& e) { return e.parent; });
+  std::vector<std::int64_t> ch;
+  std::vector<double> pos;
+  for (const CrushEvent& e : ev) {
+    ch.insert(ch.end(), e.children.begin(), e.children.end());
+    pos.insert(pos.end(), {e.position.x(), e.position.y(), e.position.z()});
+  }
+  g.write_rows("child_ids", ch, 4);
+  g.write_rows("position", pos, 3);
+  col("diameter", [](const CrushEvent& e) { return e.diameter; });
+  col("q", [](const CrushEvent& e) { return e.q; });
+  col("q_lim", [](const CrushEvent& e) { return e.q_lim; });
+  col("generation", [](const CrushEvent& e) { return e.generation; });
+  col("kinetic_energy_parent", [](const CrushEvent& e) { return e.ke_parent; });
+  col("kinetic_energy_birth", [](const CrushEvent& e) { return e.ke_birth; });
+  col("growth_work", [](const CrushEvent& e) { return e.growth_work; });
+  col("kinetic_energy_injected", [](const CrushEvent& e) { return e.ke_injected; });
+  col("max_overlap_ratio", [](const CrushEvent& e) { return e.max_overlap_ratio; });
+  col("growing", [](const CrushEvent& e) { return e.growing; });
+}
+
+std::vector<CrushEvent> read_crush_events(const h5::Group& parent, const std::string& name) {
+  std::vector<CrushEvent> ev;
+  if (!parent.has(name)) return ev;
+  const h5::Group g = parent.group(name);
+  const auto n = static_cast<std::size_t>(g.attr_int64("rows"));
+  ev.resize(n);
+  if (n == 0) return ev;
+  auto d = [&](const char* c) { return g.read<double>(c).data; };
+  auto i = [&](const char* c) { return g.read<std::int64_t>(c).data; };
+  auto i32 = [&](const char* c) { return g.read<std::int32_t>(c).data; };
+  const auto step = i("step"), pid = i("parent_id");
+  const auto u = d("shear_displacement"), dia = d("diameter"), q = d("q"), ql = d("q_lim"), kp = d("kinetic_energy_parent"),
+             kb = d("kinetic_energy_birth"), gw = d("growth_work"), ki = d("kinetic_energy_injected"),
+             mo = d("max_overlap_ratio");
+  const auto gen = i32("generation"), gr = i32("growing");
+  const auto ch = g.read<std::int64_t>("child_ids");
+  const auto pos = g.read<double>("position");
+  for (std::size_t k = 0; k < n; ++k) {
+    CrushEvent& e = ev[k];
+    e.step = step[k]; e.displacement = u[k]; e.parent = pid[k];
+    for (int c = 0; c < 4; ++c) e.children[c] = ch(k, c);
+    e.position = Vec3(pos(k, 0), pos(k, 1), pos(k, 2));
+    e.diameter = dia[k]; e.q = q[k]; e.q_lim = ql[k]; e.generation = gen[k]; e.ke_parent = kp[k];
+    e.ke_birth = kb[k]; e.growth_work = gw[k]; e.ke_injected = ki[k]; e.max_overlap_ratio = mo[k]; e.growing = gr[k];
+  }
+  return ev;
 }
 
 void write_summary(h5::Group& root, const Apparatus& a) {
@@ -226,6 +290,19 @@ void write_shear_state(h5::Group& root, const Apparatus& a, const json& config,
   rs << a.rng;
   st.set_attr("rng_mt19937_64", rs.str());
   st.write("crush_events", std::vector<std::int64_t>(a.crush, a.crush + 4));
+  st.set_attr("wall_work", a.wall_work);
+  st.set_attr("shear_start_mass", a.shear_start_mass);
+  st.set_attr("shear_start_volume", a.shear_start_volume);
+  write_crush_events(st, "crush_table", a.fragmentation.events);
+  {
+    h5::Group gg = st.create_group("growing");
+    std::vector<std::int64_t> gid, gb, ge;
+    std::vector<double> r0, r1;
+    for (const GrowingChild& g : a.fragmentation.growing) {
+      gid.push_back(g.id); gb.push_back(g.progress); ge.push_back(g.event); r0.push_back(g.r0); r1.push_back(g.r1);
+    }
+    gg.write("id", gid); gg.write("progress", gb); gg.write("event", ge); gg.write("r0", r0); gg.write("r1", r1);
+  }
 
   const Particles& P = sim.particles;  // storage order, not id order: the order matters
   h5::Group pg = st.create_group("particles");
@@ -370,6 +447,20 @@ void read_shear_state(const std::string& path, Apparatus& a) {
   rs >> a.rng;
   const auto cr = st.read<std::int64_t>("crush_events").data;
   for (int k = 0; k < 4; ++k) a.crush[k] = cr[k];
+  a.wall_work = st.has_attr("wall_work") ? st.attr_double("wall_work") : 0.0;
+  a.shear_start_mass = st.has_attr("shear_start_mass") ? st.attr_double("shear_start_mass") : 0.0;
+  a.shear_start_volume = st.has_attr("shear_start_volume") ? st.attr_double("shear_start_volume") : 0.0;
+  a.fragmentation = Fragmentation{};
+  a.fragmentation.params = a.cfg.crushing;
+  a.fragmentation.events = read_crush_events(st, "crush_table");
+  if (st.has("growing")) {
+    const h5::Group gg = st.group("growing");
+    const auto gid = gg.read<std::int64_t>("id").data, gb = gg.read<std::int64_t>("progress").data,
+               ge = gg.read<std::int64_t>("event").data;
+    const auto r0 = gg.read<double>("r0").data, r1 = gg.read<double>("r1").data;
+    for (std::size_t k = 0; k < gid.size(); ++k) a.fragmentation.growing.push_back({gid[k], gb[k], r0[k], r1[k], ge[k]});
+  }
+  if (a.stage == Stage::shear && !a.cfg.unbreakable) a.fragmentation.init(sim.particles);
 
   const h5::Group cg = root.group("consolidation");
   ConsolidationSummary& cs = a.consolidation;
@@ -404,22 +495,48 @@ void write_shear_result(h5::Group& root, const Apparatus& a, const json& config)
   write_series(root, "prepare_series", a.prepare_series);
   write_series(root, "series", a.shear_series);
   write_snapshots(root, a.snapshots);
-  const Snapshot fin = [&] {
-    Snapshot s;
-    const auto& P = a.sim.particles;
-    std::vector<std::size_t> order(P.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
-    std::sort(order.begin(), order.end(), [&](std::size_t x, std::size_t y) { return P.id[x] < P.id[y]; });
-    for (std::size_t k : order) {
-      s.id.push_back(P.id[k]); s.x.push_back(P.x[k]); s.r.push_back(P.r[k]); s.generation.push_back(P.generation[k]);
+  write_crush_events(root, "crush_events", a.fragmentation.events);
+  {
+    // Balances and the energy bookkeeping of crushing (docs/shear.md).
+    const Fragmentation& fr = a.fragmentation;
+    h5::Group cg = root.create_group("crushing");
+    cg.set_attr("unbreakable", std::int64_t{a.cfg.unbreakable ? 1 : 0});
+    cg.set_attr("events", static_cast<std::int64_t>(fr.events.size()));
+    cg.set_attr("mass_initial", a.shear_start_mass);
+    cg.set_attr("mass_final", a.total_mass());
+    cg.set_attr("volume_initial", a.shear_start_volume);
+    cg.set_attr("volume_final", a.solid_volume());
+    cg.set_attr("growing_children", static_cast<std::int64_t>(fr.growing.size()));
+    cg.set_attr("missing_volume", fr.missing_volume(a.sim.particles));
+    cg.set_attr("wall_work", a.wall_work);
+    double gw = 0.0, ke_sum = 0.0, ke_max = 0.0, ov = 0.0, birth = 0.0;
+    for (const CrushEvent& e : fr.events) {
+      gw += e.growth_work;
+      ke_sum += e.ke_injected;
+      ke_max = std::max(ke_max, e.ke_injected);
+      ov = std::max(ov, e.max_overlap_ratio);
+      birth += e.ke_birth - e.ke_parent;
     }
-    return s;
-  }();
+    cg.set_attr("growth_work_total", gw);
+    cg.set_attr("kinetic_energy_injected_total", ke_sum);
+    cg.set_attr("kinetic_energy_injected_max", ke_max);
+    cg.set_attr("kinetic_energy_change_at_birth_total", birth);
+    cg.set_attr("max_overlap_ratio", ov);
+    // Inertial number of the smallest particles, with their inertial (scaled) density:
+    // I = γ̇·d·√(ρ·s/σ), γ̇ = v/h.
+    const Particles& P = a.sim.particles;
+    double dmin = 0.0, smin = 1.0;
+    for (std::size_t k = 0; k < P.size(); ++k)
+      if (dmin == 0.0 || 2.0 * P.r[k] < dmin) { dmin = 2.0 * P.r[k]; smin = P.mass_scale[k]; }
+    cg.set_attr("smallest_diameter", dmin);
+    cg.set_attr("smallest_inertial_number", a.cfg.shear_velocity / a.height() * dmin *
+                                                std::sqrt(a.cfg.density * smin / a.cfg.axial_stress));
+  }
   h5::Group fg = root.create_group("final");
   fg.set_attr("step", a.sim.step_count());
   fg.set_attr("shear_displacement", a.displacement());
   h5::Group pg = fg.create_group("particles");
-  write_snapshot_particles(pg, fin.id, fin.x, fin.r, fin.generation);
+  write_snapshot_particles(pg, a.particle_snapshot());
 }
 
 void write_provenance(h5::Group& root, const ShearProvenance& p, const std::string& end_utc) {

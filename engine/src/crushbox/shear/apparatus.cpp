@@ -30,7 +30,13 @@ const char* stage_name(Stage s) {
   return "?";
 }
 
-Apparatus::Apparatus(const ShearConfig& c) : cfg(c), rng(c.seed) {}
+Apparatus::Apparatus(const ShearConfig& c) : cfg(c), rng(c.seed) { fragmentation.params = c.crushing; }
+
+double Apparatus::total_mass() const {
+  double m = 0.0;
+  for (double x : sim.particles.m) m += x;
+  return m;
+}
 
 double Apparatus::solid_volume() const {
   double v = 0.0;
@@ -250,8 +256,16 @@ void Apparatus::advance(bool record) {
       for (Wall& w : sim.walls) w.velocity.setZero();
       break;
   }
+  const bool crushing = stage == Stage::shear && !cfg.unbreakable;
+  if (crushing && fragmentation.crush_and_grow(sim, displacement()) > 0) {
+    const auto n = fragmentation.counts_by_generation();
+    std::copy(n.begin(), n.end(), crush);
+  }
   if (record) sim.record_next_step();
   sim.step();
+  if (crushing && record) fragmentation.sample_overlaps(sim);
+  if (stage == Stage::shear)  // work of the walls on the particles: −F_wall·v_wall·dt
+    for (const Wall& w : sim.walls) wall_work -= w.force.dot(w.velocity) * sim.params.dt;
   const double s_now = platen.force.z() / A;
   if (stage == Stage::compress && height() <= cfg.box_height) begin_consolidation();
   if (stage == Stage::shear) {
@@ -333,15 +347,22 @@ SeriesRow Apparatus::measure(bool need) {
     row.inertial_number = cfg.shear_velocity / row.height * mean_diameter() * std::sqrt(cfg.density / cfg.axial_stress);
   row.outside = count_outside();
   for (int g = 0; g < 4; ++g) row.crush[g] = crush[g];
+  row.wall_work = wall_work;
   return row;
 }
 
 Snapshot Apparatus::snapshot(double target) const {
-  Snapshot s;
+  Snapshot s = particle_snapshot();
   s.target = target;
+  s.contacts = sim.contacts();  // canonical order (ids)
+  return s;
+}
+
+Snapshot Apparatus::particle_snapshot() const {
+  Snapshot s;
+  s.target = -1.0;
   s.step = sim.step_count();
   s.displacement = displacement();
-  s.contacts = sim.contacts();  // canonical order (ids)
   const auto& P = sim.particles;
   std::vector<std::size_t> order(P.size());
   std::iota(order.begin(), order.end(), std::size_t{0});
@@ -351,6 +372,7 @@ Snapshot Apparatus::snapshot(double target) const {
     s.x.push_back(P.x[k]);
     s.r.push_back(P.r[k]);
     s.generation.push_back(P.generation[k]);
+    s.parent.push_back(P.parent[k]);
   }
   return s;
 }
@@ -383,6 +405,23 @@ void Apparatus::begin_shear() {
   shear_start_step = sim.step_count();
   shear_start_height = height();
   servo = {};
+  wall_work = 0.0;
+  shear_start_mass = total_mass();
+  shear_start_volume = solid_volume();
+  if (cfg.unbreakable) return;
+  fragmentation = Fragmentation{};
+  fragmentation.params = cfg.crushing;
+  fragmentation.init(sim.particles);
+  if (!cfg.crushing.inertial_mass_scaling) {
+    // Without inertial-mass scaling the smallest possible fragment sets the time step:
+    // dt ∝ √(m/k) ∝ d^1.5 at constant stiffness. Smallest fragment: the child of the
+    // smallest generation still larger than d_lim.
+    const double d0 = 2.0 * *std::min_element(sim.particles.r.begin(), sim.particles.r.end());
+    int g = 0;
+    while (generation_diameter(d0, g) > cfg.crushing.d_lim && g < 16) ++g;
+    const double ratio = generation_diameter(d0, g) / d0;
+    sim.params.dt *= ratio * std::sqrt(ratio);
+  }
 }
 
 std::string Apparatus::instability() const {

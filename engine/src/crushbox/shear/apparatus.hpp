@@ -50,6 +50,7 @@ struct SeriesRow {
   std::int64_t platen_contacts = 0;
   std::int64_t outside = 0;    // particle centres outside the box (must stay 0)
   std::int64_t crush[4] = {0, 0, 0, 0};  // cumulative crush events by generation 0..3
+  double wall_work = 0;        // work done by the walls on the particles since shear start [J]
 };
 
 // A contact and particle snapshot (fabric, SPEC §2.5).
@@ -62,6 +63,7 @@ struct Snapshot {
   std::vector<Vec3> x;
   std::vector<double> r;
   std::vector<std::int32_t> generation;
+  std::vector<ParticleId> parent;  // −1 for original particles
 };
 
 // Summary of the consolidation, fixed at its end.
@@ -107,6 +109,12 @@ class Apparatus {
   std::vector<SeriesRow> prepare_series, shear_series;
   std::vector<Snapshot> snapshots;
   std::int64_t crush[4] = {0, 0, 0, 0};
+  // Crushing (shear stage, unless cfg.unbreakable): events, growing children, strengths.
+  Fragmentation fragmentation;
+  double wall_work = 0;               // work of the walls on the particles in shear [J]
+  double shear_start_mass = 0;        // Σ physical masses at the start of shear [kg]
+  double shear_start_volume = 0;      // Σ particle volumes at the start of shear [m³]
+  double total_mass() const;          // Σ physical masses now [kg]
 
   // Geometry and derived numbers.
   double loose_height() const { return loose_height_; }
@@ -140,8 +148,9 @@ class Apparatus {
   double unbalanced_force_ratio() const;
   // Particle centres outside the container (lower ∪ upper box) now.
   std::int64_t count_outside() const;
-  // Snapshot of the last recorded step.
+  // Snapshot of the last recorded step (the final state has no contacts: target < 0).
   Snapshot snapshot(double target) const;
+  Snapshot particle_snapshot() const;
   // Number of particle-particle contacts and platen contacts in the last recorded step.
   void count_contacts(std::int64_t& pairs, std::int64_t& platen) const;
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "crushbox/core/fragmentation.hpp"
 #include "crushbox/physics/contact_law.hpp"
 
 namespace crushbox::shear {
@@ -64,6 +65,10 @@ struct ShearConfig {
   double shear_velocity = 0.05;       // [m/s]
   double shear_displacement = 0.0176; // [m]
   double flap_length = 0.0;           // [m]; resolved at load (never 0 after it)
+
+  // crushing (SPEC §2.2–2.3), in the shear stage only
+  bool unbreakable = true;
+  CrushParams crushing;               // its seed defaults to `seed` (resolved at load)
 
   // output
   double series_every = 5e-5;         // shear displacement between series rows [m]
