@@ -1,6 +1,8 @@
 #!/usr/bin/python3
-"""Plots tau/sigma and the height change against shear displacement for crushbox shear
-result files (docs/shear.md), and prints the numbers docs/shear_results.md quotes.
+"""Plots tau/sigma, the height change, the platen stress and (with crushing) the fraction of
+original particles crushed against shear displacement for crushbox shear result files or
+checkpoints of running shears (docs/shear.md), and prints the numbers docs/shear_results.md
+quotes.
 
     /usr/bin/python3 docs/plot_shear.py OUT.png RESULT_150.h5 RESULT_300.h5 ...
 """
@@ -30,7 +32,11 @@ def summary(path):
     dh = s["height_change"][:] * 1e3
     tail = u >= u[-1] - 2.0  # residual: mean over the last 2 mm
     c = f["consolidation"].attrs
-    out = dict(sigma_kPa=sig / 1e3, u=u, ratio=ratio, dh=dh, axial=s["axial_stress"][:] / sig,
+    crush = json.loads(f.attrs["config"]).get("crushing", {"unbreakable": True})
+    label = "unbreakable" if crush["unbreakable"] else f"q0 = {crush['q0_MPa']:.2f} MPa"
+    crushed = s["crush_events"][:, 0] / c["particles"]
+    out = dict(sigma_kPa=sig / 1e3, group=label, crushed=crushed, crushed_final=crushed[-1],
+               events=s["crush_events"][-1].tolist(), count_final=int(s["particle_count"][-1]), u=u, ratio=ratio, dh=dh, axial=s["axial_stress"][:] / sig,
                peak=ratio.max(), u_peak=u[ratio.argmax()], residual=ratio[tail].mean(), dh_final=dh[-1],
                porosity=c["porosity"], coordination=c["coordination"], particles=int(c["particles"]),
                servo_mean=servo_mean, servo_max=servo_max, partial="servo" not in f)
@@ -44,25 +50,32 @@ def summary(path):
 def main():
     png, files = sys.argv[1], sys.argv[2:]
     runs = [summary(p) for p in files]
-    fig, ax = plt.subplots(3, 1, figsize=(6.5, 9), sharex=True)
+    breakable = any(r["group"] != "unbreakable" for r in runs)
+    fig, ax = plt.subplots(4 if breakable else 3, 1, figsize=(6.5, 12 if breakable else 9), sharex=True)
     for r in runs:
-        lab = f"{r['sigma_kPa']:.0f} kPa" + (" (running)" if r["partial"] else "")
+        lab = f"{r['group']}, {r['sigma_kPa']:.0f} kPa" + (" (running)" if r["partial"] else "")
         ax[0].plot(r["u"], r["ratio"], label=lab)
         ax[1].plot(r["u"], r["dh"], label=lab)
         ax[2].plot(r["u"], r["axial"], label=lab)
+        if breakable:
+            ax[3].plot(r["u"], 100 * r["crushed"], label=lab)
         print(f"{lab}: N {r['particles']}, porosity {r['porosity']:.4f}, coordination {r['coordination']:.2f}, "
               f"peak tau/sigma {r['peak']:.3f} at {r['u_peak']:.2f} mm, residual (last 2 mm) {r['residual']:.3f}, "
               f"final height change {r['dh_final']:.3f} mm, servo mean |dev| {100 * r['servo_mean']:.2f} %, "
               f"max {100 * r['servo_max']:.1f} %" + (f", {r['start']} .. {r['end']}, {r['threads']} thread(s)"
-                                                      if "start" in r else ""))
+                                                      if "start" in r else "")
+              + f", up to {r['u'][-1]:.2f} mm: crushed originals {100 * r['crushed_final']:.1f} %, crush events by "
+                f"generation {r['events']}, particles {r['count_final']}")
     ax[0].set_ylabel("τ / σ (nominal area)")
     ax[1].set_ylabel("height change [mm]")
     ax[2].set_ylabel("σ_platen / σ_target")
-    ax[2].set_xlabel("shear displacement [mm]")
+    if breakable:
+        ax[3].set_ylabel("originals crushed [%]")
+    ax[-1].set_xlabel("shear displacement [mm]")
     for a in ax:
         a.grid(alpha=0.3)
         a.legend()
-    ax[0].set_title("crushbox direct shear, 5 mm spheres, unbreakable")
+    ax[0].set_title("crushbox direct shear, 5 mm spheres" + ("" if breakable else ", unbreakable"))
     fig.tight_layout()
     fig.savefig(png, dpi=120)
 
