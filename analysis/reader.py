@@ -45,6 +45,9 @@ class ShearResult:
     final: Snapshot
     crush_events: dict[str, np.ndarray]       # every field of CRUSH_EVENT_FIELDS, 0 rows if none
     provenance: dict = field(default_factory=dict)
+    # /crushing attributes: mass and volume balances, energy bookkeeping, growing children,
+    # inertial number of the smallest particles (empty for results of older engines).
+    crushing_summary: dict = field(default_factory=dict)
 
     # Convenience views of the resolved config (the engine echoes every key).
     @property
@@ -136,4 +139,5 @@ def load_result(path: str | Path) -> ShearResult:
             final=_snapshot(f["final"]),
             crush_events=_crush_events(f),
             provenance=_attrs(f["provenance"]) if "provenance" in f else {},
+            crushing_summary=_attrs(f["crushing"]) if "crushing" in f else {},
         )

@@ -69,6 +69,23 @@ def _wall_time(prov: dict) -> float | None:
     return (t1 - t0).total_seconds()
 
 
+def _engine_balances(c: dict) -> dict | None:
+    if not c:
+        return None
+    out = {
+        "mass_balance": _f(c["mass_final"] / c["mass_initial"] - 1.0),
+        "volume_balance_with_growing": _f((c["volume_final"] + c["missing_volume"]) / c["volume_initial"] - 1.0),
+        "growing_children": int(c["growing_children"]),
+        "wall_work_J": _f(c["wall_work"]),
+        "growth_work_J": _f(c["growth_work_total"]),
+        "kinetic_energy_injected_total_J": _f(c["kinetic_energy_injected_total"]),
+        "kinetic_energy_injected_max_J": _f(c["kinetic_energy_injected_max"]),
+        "smallest_diameter_m": _f(c["smallest_diameter"]),
+        "smallest_inertial_number": _f(c["smallest_inertial_number"]),
+    }
+    return out
+
+
 def summarise(r: ShearResult, params: dict) -> dict:
     """The summary dict of one result (see the module docstring for units)."""
     s = r.series
@@ -135,6 +152,10 @@ def summarise(r: ShearResult, params: dict) -> dict:
         # Solid volume after / before shear: fragments conserve volume once grown (SPEC §2.3).
         "volume_balance": _f(np.sum(final_d ** 3) / np.sum((2 * initial["r"]) ** 3))
         if initial is not None else None,
+        # The engine's own balances and energy bookkeeping (/crushing; docs/shear.md): mass
+        # final/initial − 1 (exact up to summation rounding), volume incl. growing children,
+        # and the kinetic energy injected by crushes against the work of the walls.
+        "engine_balances": _engine_balances(r.crushing_summary),
         "wall_time_s": _f(_wall_time(r.provenance)),
         "threads": r.provenance.get("threads"),
         "curves": {"shear_displacement_m": u.tolist(), "shear_stress_Pa": tau.tolist(),
