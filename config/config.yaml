@@ -32,6 +32,10 @@ crushing:                      # breakable groups (docs/pipeline.md); q0_MPa com
   d0_mm: 3.0
   d_lim_mm: 1.0
   deterministic: false
+  # Children grow over 100,000 steps = 7.5 ms at dt 7.5e-8 s, i.e. 0.375 mm of shear at
+  # 50 mm/s (docs/shear.md). Profiles with a faster shear scale this down with the velocity
+  # so that the growth spans the same shear displacement.
+  growth_steps: 100000
   inertial_mass_scaling: true
 
 validation:                    # SPEC §1 large direct shear test on granite (config/runs/validation_*.yaml)

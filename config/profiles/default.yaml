@@ -35,6 +35,11 @@ validation:
     servo: {max_velocity_mm_s: 2000}
     shear: {velocity_mm_s: 500}
 
+# The children's growth spans the paper profile's 0.375 mm of shear at this velocity
+# (500 mm/s): 100,000 steps x 50/500. Unscaled, the growth would outlast the test and the
+# breakable specimens would lose most of their solid volume while children grow.
+crushing: {growth_steps: 10000}
+
 threads: {prepare: 1, shear: 1, validation: 1}
 
 rate: {groups: [unbreakable]}

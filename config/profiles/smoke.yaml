@@ -37,6 +37,11 @@ validation:
     output: {series_every_mm: 0.05, snapshots_mm: [0, 2.5, 5.0]}
     run: {rebuild_every_steps: 2000}
 
+# The children's growth spans the paper profile's 0.375 mm of shear at this velocity
+# (1000 mm/s): 100,000 steps x 50/1000. Unscaled, the growth would outlast the test and the
+# breakable specimens would lose most of their solid volume while children grow.
+crushing: {growth_steps: 5000}
+
 threads: {prepare: 1, shear: 1, validation: 1}
 
 seeds: {seeds: [1, 2], axial_stresses_kPa: [150]}

@@ -55,6 +55,7 @@ void write_series(h5::Group& parent, const std::string& name, const std::vector<
   col("shear_displacement", [](const SeriesRow& r) { return r.displacement; });
   col("shear_stress_nominal", [](const SeriesRow& r) { return r.tau_nominal; });
   col("shear_stress_corrected", [](const SeriesRow& r) { return r.tau_corrected; });
+  col("shear_stress_lower_box", [](const SeriesRow& r) { return r.tau_lower; });
   col("axial_stress", [](const SeriesRow& r) { return r.sigma_axial; });
   col("height", [](const SeriesRow& r) { return r.height; });
   col("height_change", [](const SeriesRow& r) { return r.height_change; });
@@ -88,12 +89,13 @@ std::vector<SeriesRow> read_series(const h5::Group& parent, const std::string& n
              in = d("inertial_number");
   const auto cr = g.read<std::int64_t>("crush_events").data;
   const auto ww = g.has("wall_work") ? d("wall_work") : std::vector<double>(n, 0.0);
+  const auto tl = g.has("shear_stress_lower_box") ? d("shear_stress_lower_box") : std::vector<double>(n, 0.0);
   for (std::size_t k = 0; k < n; ++k) {
     SeriesRow& r = rows[k];
     r.step = step[k]; r.time = t[k]; r.stage = stage[k]; r.displacement = u[k]; r.tau_nominal = tn[k];
     r.tau_corrected = tc[k]; r.sigma_axial = sa[k]; r.height = h[k]; r.height_change = dh[k]; r.porosity = po[k];
     r.particles = pc[k]; r.kinetic_energy = ke[k]; r.ufr = ufr[k]; r.coordination = z[k]; r.inertial_number = in[k];
-    r.platen_contacts = plc[k]; r.outside = out[k]; r.wall_work = ww[k];
+    r.platen_contacts = plc[k]; r.outside = out[k]; r.wall_work = ww[k]; r.tau_lower = tl[k];
     for (int c = 0; c < 4; ++c) r.crush[c] = cr[4 * k + c];
   }
   return rows;

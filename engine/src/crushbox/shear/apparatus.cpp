@@ -329,6 +329,9 @@ SeriesRow Apparatus::measure(bool need) {
   for (int w : {kUpperXm, kUpperXp, kFlapUpper}) fx += sim.walls[w].force.x();
   row.tau_nominal = -fx / A;
   row.tau_corrected = -fx / (W * (W - row.displacement));
+  double fx_lower = 0.0;
+  for (int w : {kLowerXm, kLowerXp, kFlapLower}) fx_lower += sim.walls[w].force.x();
+  row.tau_lower = fx_lower / A;
   row.sigma_axial = sim.walls[kPlaten].force.z() / A;
   row.height = height();
   row.height_change = stage == Stage::shear || stage == Stage::done ? row.height - shear_start_height : 0.0;

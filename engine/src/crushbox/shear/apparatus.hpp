@@ -38,6 +38,10 @@ struct SeriesRow {
   double displacement = 0;     // shear displacement u [m]
   double tau_nominal = 0;      // shear force / W² [Pa]
   double tau_corrected = 0;    // shear force / (W·(W − u)) [Pa]
+  double tau_lower = 0;        // x-force the specimen puts on the lower box / W² [Pa]: equals
+                               // tau_nominal in quasi-static equilibrium; the difference is
+                               // what it takes to drive the upper half (local damping acts on
+                               // absolute velocities, so moving particles feel a drag)
   double sigma_axial = 0;      // platen force / W² [Pa]
   double height = 0;           // platen height above the bottom [m]
   double height_change = 0;    // height − height at the start of shear [m]
