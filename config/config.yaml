@@ -86,4 +86,5 @@ fragments:                     # Fig. 6: the engine's own fragment pattern
 
 figures: [fig04_psd, fig05_validation, fig06_fragments, fig07_crushed_3d, fig08_crushed_section,
           fig09_size_classes, fig10_shear_stress, fig11_envelopes, fig12_height_change,
-          fig13_rose_vertical, fig14_rose_horizontal]
+          fig13_rose_vertical, fig14_rose_horizontal,
+          rate_independence, scaling_effect]   # issue 6 (a profile without those runs gets a "not run" figure)

@@ -161,13 +161,21 @@ def analysis_params(manifest: Manifest) -> dict:
         return {}
 
 
-def peak(res: ShearResult, manifest: Manifest) -> tuple[float, float]:
+def peak(res: ShearResult, manifest: Manifest, column: str = "shear_stress_nominal") -> tuple[float, float]:
     """(displacement [m], peak shear stress [Pa]) over the shear stage, as analysis.metrics
     defines it (on the curve smoothed over the claims' `smooth_mm` window)."""
     m = shear_rows(res)
     window = float(analysis_params(manifest).get("smooth_mm", 0.0)) * 1e-3
-    tau_p, u_p = metrics.peak(res.series["shear_displacement"][m], res.series["shear_stress_nominal"][m], window)
+    tau_p, u_p = metrics.peak(res.series["shear_displacement"][m], res.series[column][m], window)
     return u_p, tau_p
+
+
+def residual(res: ShearResult, manifest: Manifest, column: str = "shear_stress_nominal") -> float:
+    """Residual shear stress [Pa] over the shear stage, as analysis.metrics.residual defines it
+    (mean over the claims' `residual_fraction` of the displacement, the summaries' value)."""
+    m = shear_rows(res)
+    fraction = float(analysis_params(manifest).get("residual_fraction", 0.1))
+    return metrics.residual(res.series["shear_displacement"][m], res.series[column][m], fraction)
 
 
 def peak_note(manifest: Manifest) -> str:
@@ -465,3 +473,77 @@ def rose_figure(plane: str, stem: str, what: str, argv=None) -> None:
                f"θ is measured from +{h_name} towards +{v_name}. Under each rose: the second-order Fourier "
                f"anisotropy f(θ) = f0·[1 + a·cos 2(θ − θa)] of each group.")
     finish(fig, args, stem, caption, runs, m, "Fourier fits:\n\n" + "\n".join(table))
+
+
+# ---------------------------------------------------------------- issue 6: rate and scaling studies
+def entry(manifest: Manifest, run: Run) -> dict:
+    """The manifest's own entry of a run (velocity_factor, inertial_mass_scaling, alias_of, ...)."""
+    for r in manifest.raw.get("runs", []):
+        if r.get("name") == run.name:
+            return r
+    return {}
+
+
+def stress_ratio_curve(res: ShearResult, column: str = "shear_stress_nominal") -> tuple[np.ndarray, np.ndarray]:
+    """(shear displacement [mm], column / target axial stress) over the shear stage."""
+    u, tau = curve(res, column)
+    return u, metrics.stress_ratio(tau, res.axial_stress)
+
+
+def crushed_originals_curve(res: ShearResult) -> tuple[np.ndarray, np.ndarray]:
+    """(shear displacement [mm], originals crushed so far): series column crush_events[:, 0]
+    (events whose parent is of generation 0); zeros for results without the column."""
+    m = shear_rows(res)
+    u = res.series["shear_displacement"][m] * 1e3
+    ev = res.series.get("crush_events")
+    if ev is None:
+        return u, np.zeros(len(u), dtype=np.int64)
+    return u, np.asarray(ev, dtype=np.int64).reshape(len(res.series["shear_displacement"]), -1)[m, 0]
+
+
+def ratio_numbers(run: Run, manifest: Manifest, column: str = "shear_stress_nominal") -> dict | None:
+    """Peak and residual τ/σ of a run (peak, residual as the summaries define them), None if
+    the result has no such column (e.g. shear_stress_lower_box in older files)."""
+    res = run.load()
+    if column not in res.series:
+        return None
+    sigma = res.axial_stress
+    u_p, tau_p = peak(res, manifest, column)
+    return {"peak": float(metrics.stress_ratio(tau_p, sigma)), "peak_displacement_mm": u_p * 1e3,
+            "residual": float(metrics.stress_ratio(residual(res, manifest, column), sigma))}
+
+
+def rel_change(value: float | None, ref: float | None) -> float | None:
+    """(value − ref) / |ref|, None when either is missing or ref is 0."""
+    if value is None or ref is None or not np.isfinite(value) or not np.isfinite(ref) or ref == 0:
+        return None
+    return float((value - ref) / abs(ref))
+
+
+def minmax_band(u_ref: np.ndarray, curves: list[tuple[np.ndarray, np.ndarray]]):
+    """(lo, hi) of several (u, y) curves interpolated onto u_ref (NaN outside a curve's range)."""
+    ys = np.vstack([np.interp(u_ref, u, y, left=np.nan, right=np.nan) for u, y in curves])
+    return np.nanmin(ys, axis=0), np.nanmax(ys, axis=0)
+
+
+def pct(v: float | None, f: str = "{:+.2f} %") -> str:
+    """A relative change as a signed percentage with a true minus ('–' when missing)."""
+    return "–" if v is None else style.num(100.0 * v, f)
+
+
+def write_json(out_dir: Path, stem: str, data: dict) -> Path:
+    """DIR/STEM.json (sorted keys, fixed indent: byte-stable), atomically."""
+    path = Path(out_dir) / f"{stem}.json"
+    style.write_text_atomic(path, json.dumps(data, indent=1, sort_keys=True, allow_nan=False) + "\n")
+    return path
+
+
+def not_run_figure(args, stem: str, title: str, reason: str, caption: str, manifest: Manifest) -> None:
+    """The figure of a study the profile does not run: one panel that says so, and its caption."""
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.0, 2.0))
+    ax.set_axis_off()
+    ax.text(0.5, 0.62, title, ha="center", va="center", fontsize=11, weight="bold", transform=ax.transAxes)
+    ax.text(0.5, 0.32, f"not run in profile '{manifest.profile}': {reason}", ha="center", va="center",
+            fontsize=8, color="#555555", wrap=True, transform=ax.transAxes)
+    finish(fig, args, stem, caption, [], manifest)

@@ -54,7 +54,8 @@ def test_paper_profile_dry_run():
     assert c["summarise"] == 40
     for fig in ["fig04_psd", "fig05_validation", "fig06_fragments", "fig07_crushed_3d",
                 "fig08_crushed_section", "fig09_size_classes", "fig10_shear_stress",
-                "fig11_envelopes", "fig12_height_change", "fig13_rose_vertical", "fig14_rose_horizontal"]:
+                "fig11_envelopes", "fig12_height_change", "fig13_rose_vertical", "fig14_rose_horizontal",
+                "rate_independence", "scaling_effect"]:
         assert c[fig] == 1, fig
     for rule in ["manifest", "claims", "index", "parameters", "fragments"]:
         assert c[rule] == 1, rule

@@ -171,9 +171,12 @@ properties:
       seed: {type: integer, minimum: 0}
       parent_id: {type: integer, minimum: 0}
   figures:
-    description: figure scripts figures/<name>.py to run, one rule each
+    description: >-
+      figure scripts figures/<name>.py to run, one rule each (the paper's figNN_<subject> and
+      the issue-6 studies rate_independence, scaling_effect); a name is a rule name, so a
+      lowercase identifier
     type: array
     uniqueItems: true
     items:
       type: string
-      pattern: "^fig[0-9]{2}_[a-z0-9_]+$"
+      pattern: "^[a-z][a-z0-9_]*$"
