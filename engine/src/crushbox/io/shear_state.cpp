@@ -295,6 +295,7 @@ void write_shear_state(h5::Group& root, const Apparatus& a, const json& config,
   st.set_attr("wall_work", a.wall_work);
   st.set_attr("shear_start_mass", a.shear_start_mass);
   st.set_attr("shear_start_volume", a.shear_start_volume);
+  st.set_attr("growth_steps", a.fragmentation.params.growth_steps);  // after any dt rescaling
   write_crush_events(st, "crush_table", a.fragmentation.events);
   {
     h5::Group gg = st.create_group("growing");
@@ -454,6 +455,7 @@ void read_shear_state(const std::string& path, Apparatus& a) {
   a.shear_start_volume = st.has_attr("shear_start_volume") ? st.attr_double("shear_start_volume") : 0.0;
   a.fragmentation = Fragmentation{};
   a.fragmentation.params = a.cfg.crushing;
+  if (st.has_attr("growth_steps")) a.fragmentation.params.growth_steps = st.attr_int64("growth_steps");
   a.fragmentation.events = read_crush_events(st, "crush_table");
   if (st.has("growing")) {
     const h5::Group gg = st.group("growing");

@@ -423,7 +423,12 @@ void Apparatus::begin_shear() {
     int g = 0;
     while (generation_diameter(d0, g) > cfg.crushing.d_lim && g < 16) ++g;
     const double ratio = generation_diameter(d0, g) / d0;
-    sim.params.dt *= ratio * std::sqrt(ratio);
+    const double shrink = ratio * std::sqrt(ratio);
+    sim.params.dt *= shrink;
+    // The growth ramp is a duration: the same time at the smaller step, or the siblings
+    // would part 1/shrink times faster (and, measured, blow the smoke specimen up).
+    fragmentation.params.growth_steps =
+        std::max<std::int64_t>(1, std::llround(static_cast<double>(cfg.crushing.growth_steps) / shrink));
   }
 }
 
