@@ -18,7 +18,12 @@ OUT="results/$PROFILE_NAME"
 # slurm-local.sh lives beside the repository (../shared/tools); SLURM_LOCAL_SH overrides.
 SLURM_LOCAL="${SLURM_LOCAL_SH:-}"
 if [ -z "$SLURM_LOCAL" ]; then
-  for d in "$REPO/../shared/tools" "$(git -C "$REPO" rev-parse --path-format=absolute --git-common-dir 2>/dev/null)/../../shared/tools"; do
+  # Also beside the repository this one was cloned from (a clean clone elsewhere).
+  origin="$(git -C "$REPO" config --get remote.origin.url 2>/dev/null || true)"
+  case "$origin" in /*) ;; file://*) origin="${origin#file://}" ;; *) origin="" ;; esac
+  for d in "$REPO/../shared/tools" \
+           "$(git -C "$REPO" rev-parse --path-format=absolute --git-common-dir 2>/dev/null)/../../shared/tools" \
+           ${origin:+"$origin/../shared/tools"}; do
     if [ -f "$d/slurm-local.sh" ]; then SLURM_LOCAL="$(cd "$d" && pwd)/slurm-local.sh"; break; fi
   done
 fi
