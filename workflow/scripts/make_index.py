@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Write the static index page of a profile: results/<profile>/index.html.
 
     make_index.py --manifest M --figures-dir D --figures fig04_psd ... \

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Write results/<profile>/manifest.json (docs/pipeline.md, "Manifest").
 
     make_manifest.py --profile NAME --description TEXT --runs-json JSON --claims config/claims.yaml -o M

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Write results/<profile>/parameters.md: every engine parameter of every run of a profile.
 
     make_parameters.py --profile NAME --runs-json JSON --docs docs/shear.md -o parameters.md

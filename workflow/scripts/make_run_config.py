@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """Write one engine run config (YAML, keys of docs/shear.md) from the workflow's plan.
 
     make_run_config.py --json '{"seed": 1, ...}' [--header TEXT] -o RUN.yaml
