@@ -75,7 +75,6 @@ TEST(Fragmentation, SphereBetweenPlatensCrushesAtThePredictedForce) {
   const double q_lim = frag.strength(pid);
   EXPECT_EQ(q_lim, particle_strength(frag.params.strength, frag.params.seed, pid, 2 * kR));
   const double m0 = sim.particles.m[0];
-  const Vec3 p0 = m0 * sim.particles.v[0];
 
   // Force increment per step: the gap closes by v·dt, shared by two springs in series.
   const double dF_step = kKn * v_platen * sim.params.dt / 2.0;
@@ -138,7 +137,6 @@ TEST(Fragmentation, SphereBetweenPlatensCrushesAtThePredictedForce) {
   }
   EXPECT_EQ(m, m0);
   EXPECT_LE((p - momentum_before).norm(), 1e-15 * (momentum_before.norm() + m0 * 1e-3));
-  (void)p0;
 
   // Unload as a load frame would: the top platen backs off 2 mm at 50 mm/s, then stops;
   // the children grow and settle under gravity. (Grown, 3.15 mm, they stack 5.72 mm high

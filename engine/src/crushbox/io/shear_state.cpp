@@ -35,15 +35,18 @@ void write_header(h5::Group& root, const char* format, const json& config) {
   root.set_attr("seed", static_cast<std::int64_t>(config.value("seed", std::uint64_t{1})));
 }
 
+// One dataset `name` in g: get(row) for every row (the series and the crush-event table).
+template <class Row, class Get>
+void write_column(h5::Group& g, const char* name, const std::vector<Row>& rows, Get get) {
+  std::vector<decltype(get(Row{}))> v;
+  v.reserve(rows.size());
+  for (const Row& r : rows) v.push_back(get(r));
+  g.write(name, v);
+}
+
 void write_series(h5::Group& parent, const std::string& name, const std::vector<SeriesRow>& rows) {
   h5::Group g = parent.create_group(name);
-  auto col = [&](const char* n, auto get) {
-    using T = decltype(get(rows.front()));
-    std::vector<T> v;
-    v.reserve(rows.size());
-    for (const SeriesRow& r : rows) v.push_back(get(r));
-    g.write(n, v);
-  };
+  auto col = [&](const char* n, auto get) { write_column(g, n, rows, get); };
   if (rows.empty()) {
     g.set_attr("rows", std::int64_t{0});
     return;
@@ -180,12 +183,7 @@ std::vector<Snapshot> read_snapshots(const h5::Group& root) {
 void write_crush_events(h5::Group& parent, const std::string& name, const std::vector<CrushEvent>& ev) {
   h5::Group g = parent.create_group(name);
   g.set_attr("rows", static_cast<std::int64_t>(ev.size()));
-  auto col = [&](const char* n, auto get) {
-    using T = decltype(get(CrushEvent{}));
-    std::vector<T> v;
-    for (const CrushEvent& e : ev) v.push_back(get(e));
-    g.write(n, v);
-  };
+  auto col = [&](const char* n, auto get) { write_column(g, n, ev, get); };
   col("step", [](const CrushEvent& e) { return e.step; });
   col("shear_displacement", [](const CrushEvent& e) { return e.displacement; });
   col("parent_id", [](const CrushEvent& e) { return e.parent; });
