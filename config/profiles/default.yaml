@@ -3,9 +3,10 @@
 # in about 1.5-2 hours on 2 free cores. To get there it departs from the paper profile in
 # declared ways (docs/workflow.md has the measurements behind them):
 #   - shear velocity 500 mm/s instead of 50 (10x; inertial number about 6e-3 instead of
-#     <= 6e-4): NOT quasi-static. Measured at 150 kPa: tau/sigma at 3 mm is 0.96 at 50 mm/s,
-#     1.9 at 250 mm/s, 3.3 at 500 mm/s, 7 at 1000 mm/s (docs/workflow.md); the captions and
-#     the index give each run's velocity and inertial number;
+#     <= 6e-4): NOT quasi-static. Measured at 150 kPa with the shear stage's box-halves
+#     damping frame: tau/sigma at 2 mm is 1.17 at 500 mm/s, 0.98 at 250, 0.86 at 125, and
+#     0.73 at 50 and 25 mm/s on the paper profile's specimen (docs/shear.md, "Damping while
+#     shearing"); the captions and the index give each run's velocity and inertial number;
 #   - consolidation to an unbalanced-force ratio of 1e-2 instead of 1e-5, after a 4x faster
 #     frictionless compaction (898,200 steps instead of ~4.4 million);
 #   - a smaller validation box (300 x 300 x 180 mm instead of 500 x 500 x 300) at 500 mm/s;

@@ -20,6 +20,7 @@ crushbox_test(test_time_step)
 crushbox_test(test_crushing)
 crushbox_test(test_fragments)
 crushbox_test(test_fragmentation)
+crushbox_test(test_damping)
 # The direct shear apparatus (docs/shear.md): configs, and end-to-end runs of the built
 # binary on a small specimen. The consolidated state is prepared once (a ctest fixture)
 # and shared by the shear tests.

@@ -45,6 +45,9 @@ TEST(ShearConfig, DefaultsAreThePapersAndSpecs) {
   EXPECT_DOUBLE_EQ(c.contact.mu_roll, 0.1);
   EXPECT_DOUBLE_EQ(c.wall_friction, 0.0);
   EXPECT_DOUBLE_EQ(c.local_damping, 0.7);
+  EXPECT_DOUBLE_EQ(c.shear_local_damping, 0.7);
+  EXPECT_EQ(c.shear_damping_frame, "box_halves");
+  EXPECT_DOUBLE_EQ(c.shear_contact_damping, 0.0);
   EXPECT_DOUBLE_EQ(c.dt_safety, 0.3);
   EXPECT_DOUBLE_EQ(c.shear_velocity, 0.05);
   EXPECT_DOUBLE_EQ(c.shear_displacement, 0.0176);
@@ -113,6 +116,10 @@ TEST(ShearConfigErrors, OutOfRange) {
   EXPECT_NE(e.find("run.yaml:2: dynamics.local_damping: must be in [0, 1)"), std::string::npos) << e;
   const std::string e2 = error_of("shear:\n  velocity_mm_s: -5\n");
   EXPECT_NE(e2.find("run.yaml:2: shear.velocity_mm_s: must be > 0"), std::string::npos) << e2;
+  const std::string e4 = error_of("shear:\n  damping_frame: moving\n");
+  EXPECT_NE(e4.find("run.yaml:2: shear.damping_frame: must be box_halves"), std::string::npos) << e4;
+  const std::string e5 = error_of("shear:\n  contact_damping_ratio: 1.0\n");
+  EXPECT_NE(e5.find("run.yaml:2: shear.contact_damping_ratio: must be in [0, 1)"), std::string::npos) << e5;
   const std::string e3 = error_of("output:\n  snapshots_mm: [0, 20]\n");
   EXPECT_NE(e3.find("run.yaml:2: output.snapshots_mm[1]: must be in [0, shear.displacement_mm]"), std::string::npos)
       << e3;

@@ -326,7 +326,9 @@ void Simulation::build_pairs() {
       pair_i_[p] = static_cast<std::uint32_t>(i);
       pair_j_[p] = j;
       pair_shift_[p] = encode_shift(s);
-      const double m_eff = effective(particles.m[i], particles.m[j]);
+      // inertial masses: the dashpot is a fraction of the critical damping of the
+      // oscillator the integrator sees (fragments carry an inertial-mass scale)
+      const double m_eff = effective(particles.mass_scale[i] * particles.m[i], particles.mass_scale[j] * particles.m[j]);
       pair_damp_n_[p] = dashpot_coefficient(params.contact.beta_n, m_eff, params.contact.kn);
       pair_damp_s_[p] = dashpot_coefficient(params.contact.beta_s, m_eff, params.contact.ks);
       const ParticleId a = id[i], b = id[j];
@@ -577,7 +579,7 @@ void Simulation::compute_wall_forces_and_gather() {
       const Vec3 nv = k.n;
       k.v_rel = Vec3(wl.velocity - (vi + wi.cross(ai * nv)));
       k.w_rel = Vec3(-wi);
-      k.m_eff = particles.m[i];
+      k.m_eff = particles.mass_scale[i] * particles.m[i];
       k.r_eff = ri;
       const ContactResult res = evaluate_contact(wall_params_[wc_wall_[c]], k, dt, wc_hist_[c]);
       const Vec3 fw = res.force;
@@ -620,6 +622,7 @@ void Simulation::integrate() {
   const std::size_t n = particles.size();
   const double dt = params.dt, alpha = params.local_damping;
   const Vec3 g = params.gravity;
+  const DampingFrame frame = params.damping_frame;
   auto& P = particles;
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
@@ -627,9 +630,11 @@ void Simulation::integrate() {
     Vec3 f = P.f[i] + P.m[i] * g;  // gravity on the physical mass
     Vec3 t = P.t[i];
     if (alpha > 0.0) {
-      // PFC local damping: F_d = −α·|F_k|·sign(v_k), per component
+      // PFC local damping: F_d = −α·|F_k|·sign(v_k − v_ref,k), per component (v_ref = 0
+      // unless the damping frame is split, see DampingFrame)
+      const Vec3 vr = P.v[i] - frame.reference(P.x[i]);
       for (int a = 0; a < 3; ++a) {
-        f[a] -= alpha * std::abs(f[a]) * sign_component(P.v[i][a]);
+        f[a] -= alpha * std::abs(f[a]) * sign_component(vr[a]);
         t[a] -= alpha * std::abs(t[a]) * sign_component(P.w[i][a]);
       }
     }

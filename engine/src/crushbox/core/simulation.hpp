@@ -17,11 +17,25 @@
 
 namespace crushbox {
 
+// The frame in which local damping measures velocity. Local damping F_d = −α·|F_k|·sign(v_k)
+// brakes anything that moves, including an assembly translating in equilibrium; in a split
+// box the upper half translates with its walls. With `split` on, a particle whose centre is
+// above z_split is damped on v − v_above, one below on v − v_below (the rest frames of the
+// two box halves); spins are damped as usual. Off: absolute velocities (PFC).
+struct DampingFrame {
+  bool split = false;
+  double z_split = 0.0;              // [m]
+  Vec3 v_below = Vec3::Zero();       // [m/s]
+  Vec3 v_above = Vec3::Zero();       // [m/s]
+  Vec3 reference(const Vec3& x) const { return !split ? Vec3::Zero() : (x.z() > z_split ? v_above : v_below); }
+};
+
 struct SimulationParams {
   ContactParams contact;          // particle–particle (walls use kn, ks, dashpots from here,
                                   // friction and rolling friction from the wall)
   Vec3 gravity = Vec3::Zero();    // [m/s²]
   double local_damping = 0.0;     // PFC local damping α [-], applied to forces and moments
+  DampingFrame damping_frame;     // velocities local damping is measured against
   double dt = 0.0;                // time step [s]
   double skin = 0.0;              // neighbour skin [m]; 0 = 0.1 × smallest diameter at init
   bool sort_on_rebuild = true;    // reorder particles by cell at each rebuild (locality)

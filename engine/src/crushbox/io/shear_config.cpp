@@ -53,6 +53,10 @@ class MapView {
     const Value* v = find(key);
     return v && !v->node.IsNull() ? as_number(c_, *v) : def;
   }
+  std::string text(const std::string& key, const std::string& def) const {
+    const Value* v = find(key);
+    return v && !v->node.IsNull() ? as_string(c_, *v) : def;
+  }
   std::int64_t integer(const std::string& key, std::int64_t def) const {
     const Value* v = find(key);
     return v && !v->node.IsNull() ? as_integer(c_, *v) : def;
@@ -252,7 +256,18 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
   check(c, sv, "integral_gain", cfg.servo_integral >= 0.0 && cfg.servo_integral < 0.1, "must be in [0, 0.1)");
 
   // shear
-  const MapView sh(c, section(top, "shear"), {"velocity_mm_s", "displacement_mm", "flap_length_mm"});
+  const MapView sh(c, section(top, "shear"),
+                   {"velocity_mm_s", "displacement_mm", "flap_length_mm", "local_damping", "damping_frame",
+                    "contact_damping_ratio"});
+  cfg.shear_damping_frame = sh.text("damping_frame", "box_halves");
+  check(c, sh, "damping_frame", cfg.shear_damping_frame == "box_halves" || cfg.shear_damping_frame == "absolute",
+        "must be box_halves (local damping on velocities relative to the box half holding the particle) or "
+        "absolute (PFC: on absolute velocities)");
+  cfg.shear_local_damping = sh.number("local_damping", 0.7);
+  check(c, sh, "local_damping", cfg.shear_local_damping >= 0.0 && cfg.shear_local_damping < 1.0, "must be in [0, 1)");
+  cfg.shear_contact_damping = sh.number("contact_damping_ratio", 0.0);
+  check(c, sh, "contact_damping_ratio", cfg.shear_contact_damping >= 0.0 && cfg.shear_contact_damping < 1.0,
+        "must be in [0, 1) (fraction of critical damping)");
   cfg.shear_velocity = sh.number("velocity_mm_s", 50.0) * 1e-3;
   check(c, sh, "velocity_mm_s", cfg.shear_velocity > 0.0, "must be > 0 [mm/s]");
   cfg.shear_displacement = sh.number("displacement_mm", 17.6) * 1e-3;
@@ -374,7 +389,10 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
                   {"integral_gain", cfg.servo_integral}};
   out["shear"] = {{"velocity_mm_s", cfg.shear_velocity * 1e3},
                   {"displacement_mm", cfg.shear_displacement * 1e3},
-                  {"flap_length_mm", cfg.flap_length * 1e3}};
+                  {"flap_length_mm", cfg.flap_length * 1e3},
+                  {"local_damping", cfg.shear_local_damping},
+                  {"damping_frame", cfg.shear_damping_frame},
+                  {"contact_damping_ratio", cfg.shear_contact_damping}};
   out["crushing"] = {{"unbreakable", cfg.unbreakable},
                      {"q0_MPa", crp.strength.q0 * 1e-6},
                      {"weibull_modulus", crp.strength.m},

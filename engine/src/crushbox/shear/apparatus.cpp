@@ -113,10 +113,7 @@ void Apparatus::build_walls(double loose_height) {
 
 void Apparatus::set_params(double dt, double skin) {
   sim.params.contact = cfg.contact;
-  sim.params.contact.beta_n = 0.0;
-  sim.params.contact.beta_s = 0.0;
   sim.params.gravity = Vec3(0, 0, -cfg.gravity);
-  sim.params.local_damping = cfg.local_damping;
   sim.params.dt = dt;
   sim.params.skin = skin;
   sim.params.record_contacts = false;
@@ -126,6 +123,16 @@ void Apparatus::set_params(double dt, double skin) {
 void Apparatus::apply_stage_params() {
   sim.params.contact.mu = stage == Stage::compress ? cfg.compress_friction : cfg.contact.mu;
   sim.params.contact.mu_roll = stage == Stage::compress ? cfg.compress_rolling_friction : cfg.contact.mu_roll;
+  const bool shearing = stage == Stage::shear || stage == Stage::done;
+  sim.params.local_damping = shearing ? cfg.shear_local_damping : cfg.local_damping;
+  sim.params.contact.beta_n = sim.params.contact.beta_s = shearing ? cfg.shear_contact_damping : 0.0;
+  DampingFrame& fr = sim.params.damping_frame;
+  fr = DampingFrame{};
+  if (shearing && cfg.shear_damping_frame == "box_halves") {
+    fr.split = true;
+    fr.z_split = 0.5 * cfg.box_height;  // the gap between the halves
+    fr.v_above = Vec3(cfg.shear_velocity, 0, 0);
+  }
   sim.init();
 }
 
@@ -411,6 +418,7 @@ void Apparatus::begin_shear() {
   wall_work = 0.0;
   shear_start_mass = total_mass();
   shear_start_volume = solid_volume();
+  apply_stage_params();  // the shear stage's damping
   if (cfg.unbreakable) return;
   fragmentation = Fragmentation{};
   fragmentation.params = cfg.crushing;

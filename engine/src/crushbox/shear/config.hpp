@@ -39,7 +39,13 @@ struct ShearConfig {
   ContactParams contact;              // kn, ks, mu, mu_roll (dashpots off)
   double wall_friction = 0.0;
   double wall_rolling_friction = 0.0;
-  double local_damping = 0.7;
+  double local_damping = 0.7;         // PFC local damping α while preparing [-]
+  // Shear stage (keys shear.local_damping, shear.contact_damping_ratio; docs/shear.md,
+  // "Damping while shearing"): local damping acts on absolute velocities and drags the
+  // translating upper half; a contact dashpot acts on relative velocities only.
+  double shear_local_damping = 0.7;   // α during shear [-]
+  std::string shear_damping_frame = "box_halves";  // or "absolute" (DampingFrame)
+  double shear_contact_damping = 0.0; // contact dashpot during shear, fraction of critical [-]
   double gravity = 9.81;              // [m/s²], along −z
   double dt_safety = 0.3;
 

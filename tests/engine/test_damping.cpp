@@ -1,0 +1,130 @@
+// Damping and Galilean invariance (docs/shear.md, "Damping while shearing").
+//
+// A prestressed lattice of touching spheres, periodic on every axis (so it stays compressed)
+// with no gravity and no walls, translates at a
+// uniform velocity V while its contacts ring. Newton's third law makes every contact force
+// (spring, Coulomb slider and dashpot) an internal force, so with contact dashpots alone
+// the total momentum must stay M·V to round-off: the dashpot damps the ringing without
+// braking the translation. PFC local damping, F_d = −α·|F_k|·sign(v_k), is an external
+// force on absolute velocities: it brakes the translating cluster even though the
+// cluster as a whole is in equilibrium. That brake is the drag the moving upper half of
+// the shear box feels; this test makes it visible on the smallest system that has it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "test_support.hpp"
+
+using namespace crushbox;
+using namespace crushbox::testing;
+
+namespace {
+
+constexpr double kR = 2.5e-3, kRho = 2650.0;
+const Vec3 kV(0.5, 0.0, 0.0);  // translation [m/s]: the default profile's shear velocity
+
+struct Outcome {
+  Vec3 p0 = Vec3::Zero(), p1 = Vec3::Zero();  // total momentum before and after [kg·m/s]
+  double ke_internal0 = 0, ke_internal1 = 0;  // translational KE relative to the centre of mass [J]
+  double mass = 0;                            // [kg]
+};
+
+Outcome translate_cluster(double alpha, double beta, int steps, bool moving_frame = false) {
+  one_thread();
+  Simulation s;
+  s.params.contact.kn = s.params.contact.ks = 5.5e8;  // SPEC §2.1 [N/m]
+  s.params.contact.mu = 0.5;
+  s.params.contact.mu_roll = 0.1;
+  s.params.contact.beta_n = s.params.contact.beta_s = beta;
+  s.params.local_damping = alpha;
+  if (moving_frame) {  // both "halves" move with the cluster: the frame of a translating box
+    s.params.damping_frame.split = true;
+    s.params.damping_frame.v_below = s.params.damping_frame.v_above = kV;
+  }
+  s.params.gravity = Vec3::Zero();
+  // a 4 x 4 x 4 cubic lattice, spacing (1 − 1e-5)·d: overlap 50 nm, ~27 N per contact, the
+  // order of a contact force at 150 kPa; jittered so the contacts ring in every direction
+  // (ringing speeds ~mm/s, far below V, as in the box), plus a little random spin
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> jit(-1e-6 * kR, 1e-6 * kR), ws(-1.0, 1.0);
+  const double a = (1.0 - 1e-5) * 2.0 * kR;
+  s.domain.periodic = {true, true, true};
+  s.domain.lo0 = Vec3::Constant(-0.5 * a);
+  s.domain.hi0 = Vec3::Constant(3.5 * a);
+  for (int i = 0; i < 4; ++i)
+    for (int j = 0; j < 4; ++j)
+      for (int k = 0; k < 4; ++k) {
+        ParticleInit p;
+        p.radius = kR;
+        p.density = kRho;
+        p.position = Vec3(i * a + jit(rng), j * a + jit(rng), k * a + jit(rng));
+        p.velocity = kV;
+        p.spin = Vec3(ws(rng), ws(rng), ws(rng));
+        s.particles.add(p);
+      }
+  s.params.dt = s.stable_time_step(0.2);
+  s.init();
+  auto measure = [&](Vec3& p, double& ke) {
+    const auto& P = s.particles;
+    p.setZero();
+    double m = 0;
+    for (std::size_t q = 0; q < P.size(); ++q) { p += P.m[q] * P.v[q]; m += P.m[q]; }
+    const Vec3 vc = p / m;
+    ke = 0;
+    for (std::size_t q = 0; q < P.size(); ++q) ke += 0.5 * P.m[q] * (P.v[q] - vc).squaredNorm();
+    return m;
+  };
+  Outcome o;
+  o.mass = measure(o.p0, o.ke_internal0);
+  s.run(steps);
+  measure(o.p1, o.ke_internal1);
+  return o;
+}
+
+constexpr int kSteps = 4000;  // ~40 contact periods
+
+}  // namespace
+
+TEST(Damping, ContactDashpotConservesMomentumOfATranslatingCluster) {
+  const Outcome o = translate_cluster(0.0, 0.2, kSteps);
+  const Outcome free = translate_cluster(0.0, 0.0, kSteps);
+  const double p = o.mass * kV.norm();
+  report("|p1 - p0| / (M V), dashpots only", (o.p1 - o.p0).norm() / p, 0.0);
+  report("ringing KE with dashpots / without damping", o.ke_internal1 / free.ke_internal1, 0.0);
+  // pairwise forces: momentum to round-off (4000 steps x 64 particles x 1e-16)
+  EXPECT_LT((o.p1 - o.p0).norm(), 1e-12 * p);
+  // ... and the ringing (kinetic energy relative to the centre of mass; it starts at 0,
+  // all particles at V, and the overlaps set it ringing) is damped all the same
+  EXPECT_GT(free.ke_internal1, 0.0);
+  EXPECT_LT(o.ke_internal1, 0.1 * free.ke_internal1);
+}
+
+TEST(Damping, LocalDampingBrakesATranslatingCluster) {
+  const Outcome o = translate_cluster(0.7, 0.0, kSteps);
+  const double p = o.mass * kV.norm();
+  const double loss = (o.p0.x() - o.p1.x()) / p;
+  report("fraction of the translation momentum lost, local damping 0.7", loss, 0.0);
+  // The drag is real and large: the cluster is force-free as a whole, yet it slows.
+  EXPECT_GT(loss, 0.05);
+  // Without any damping the momentum is conserved (the contact law alone is pairwise).
+  const Outcome free = translate_cluster(0.0, 0.0, kSteps);
+  EXPECT_LT((free.p1 - free.p0).norm(), 1e-12 * p);
+}
+
+// The same local damping measured in the frame that moves with the cluster (what
+// shear.damping_frame = box_halves does for the upper half of the box): the sign of
+// v − V flips with the ringing, the damping forces average out, and the translation
+// survives while the ringing is still damped.
+TEST(Damping, LocalDampingInTheMovingFrameDoesNotBrake) {
+  const Outcome o = translate_cluster(0.7, 0.0, kSteps, true);
+  const Outcome free = translate_cluster(0.0, 0.0, kSteps);
+  const double p = o.mass * kV.norm();
+  const double loss = (o.p0.x() - o.p1.x()) / p;
+  report("fraction of the translation momentum lost, moving frame", loss, 0.0);
+  report("ringing KE, moving-frame local damping / no damping", o.ke_internal1 / free.ke_internal1, 0.0);
+  // ringing speeds are ~1e-3 of V, so an unbalanced brake of even a few per cent of the
+  // absolute-frame one would show here
+  EXPECT_LT(std::abs(loss), 1e-3);
+  EXPECT_LT(o.ke_internal1, 0.1 * free.ke_internal1);
+}
