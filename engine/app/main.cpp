@@ -25,6 +25,7 @@ int main(int argc, char** argv) {
       crushbox::app::add_prepare_command(app),
       crushbox::app::add_shear_command(app),
       crushbox::app::add_fragments_command(app),
+      crushbox::app::add_config_command(app),
   };
   crushbox::app::set_command_line(argc, argv);
   try {

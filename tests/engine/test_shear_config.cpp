@@ -174,6 +174,37 @@ TEST(ShearCommand, BadConfigExitsTwoAndWritesNothing) {
   fs::remove_all(dir);
 }
 
+// `crushbox config` writes what a run would use (docs/parameters.md is built from it): the
+// resolved JSON of the file, which parses back to the same values; bad input exits 2 naming
+// the key and writes no output file.
+TEST(ConfigCommand, WritesTheResolvedConfigOrNamesTheKey) {
+  const fs::path dir = fs::temp_directory_path() / ("crushbox_config_cmd_" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const std::string good = (dir / "good.yaml").string(), bad = (dir / "bad.yaml").string();
+  const std::string out = (dir / "resolved.json").string(), out_bad = (dir / "bad.json").string();
+  std::ofstream(good) << "seed: 4\naxial_stress_kPa: 300\nshear:\n  damping_frame: absolute\n";
+  std::ofstream(bad) << "seed: 1\nshear:\n  damping_frame: moving\n";
+  auto run = [&](const std::string& cfg, const std::string& o) {
+    const std::string cmd = std::string("'") + CRUSHBOX_EXE + "' config '" + cfg + "' -o '" + o + "' >'" +
+                            (dir / "log").string() + "' 2>&1";
+    const int st = std::system(cmd.c_str());
+    return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  };
+  ASSERT_EQ(run(good, out), 0);
+  std::ifstream in(out);
+  const nlohmann::ordered_json j = nlohmann::ordered_json::parse(in);
+  EXPECT_EQ(j, load_shear_config(good).resolved);
+  EXPECT_EQ(j["shear"]["damping_frame"], "absolute");
+  EXPECT_EQ(j["axial_stress_kPa"], 300.0);
+  EXPECT_EQ(run(bad, out_bad), 2);
+  std::ifstream log(dir / "log");
+  const std::string msg((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(msg.find("bad.yaml:3: shear.damping_frame: must be box_halves"), std::string::npos) << msg;
+  EXPECT_FALSE(fs::exists(out_bad));
+  fs::remove_all(dir);
+}
+
 TEST(ShearConfig, CrushingDefaultsAndSeed) {
   const LoadedShearConfig l = parse_shear_config("seed: 9\ncrushing:\n  unbreakable: false\n  q0_MPa: 3.0\n", "run.yaml");
   const shear::ShearConfig& c = l.cfg;
