@@ -18,8 +18,10 @@ description: >-
   Default profile: the paper's box and matrix (88 x 88 x 56 mm, 3,611 spheres, 6 groups x 4
   axial stresses, 17.6 mm) sheared at 500 mm/s, 10x the paper profile's 50 mm/s (inertial
   number about 6e-3; not quasi-static: the measured shear stress is rate dependent at this
-  velocity, see docs/workflow.md), from specimens consolidated to UFR 1e-2 (paper: 1e-5);
-  validation box 300 x 300 x 180 mm (paper: 500 x 500 x 300) at 500 mm/s.
+  velocity, see docs/shear.md "Damping while shearing"), from specimens consolidated to UFR
+  1e-2 (paper: 1e-5); validation box 300 x 300 x 180 mm (paper: 500 x 500 x 300) at 500
+  mm/s. At this velocity the crushed counts are set by the children's growth duration, not
+  by the crushing criterion (docs/crushing_results.md): a pipeline preview, not a result.
 
 main:
   run:
@@ -36,10 +38,15 @@ validation:
     servo: {max_velocity_mm_s: 2000}
     shear: {velocity_mm_s: 500}
 
-# The children's growth spans the paper profile's 0.375 mm of shear at this velocity
-# (500 mm/s): 100,000 steps x 50/500. Unscaled, the growth would outlast the test and the
-# breakable specimens would lose most of their solid volume while children grow.
-crushing: {growth_steps: 10000}
+# The children's growth at this velocity has no good value (docs/crushing_results.md,
+# "Growth duration against shear rate", measured at 300 kPa, q0 = 5.5 MPa, first 1 mm):
+# 10,000 steps (0.375 mm of shear, the paper profile's share) set off a cascade, 90 % of
+# the originals crushed within 1 mm; 100,000 steps (the paper profile's 7.5 ms) leave ~5 %
+# of the solid volume missing for 3.75 mm and tau/sigma collapses to 0.06. 30,000 steps
+# (2.25 ms, 1.1 mm of shear) is the compromise: 17 % crushed by 1 mm, tau/sigma still
+# rising. The crushed counts of this profile are set by the growth, not by the criterion:
+# a pipeline preview, not a result.
+crushing: {growth_steps: 30000}
 
 threads: {prepare: 1, shear: 1, validation: 1}
 
