@@ -64,7 +64,10 @@ def test_paper_profile_dry_run():
 
 @pytest.mark.parametrize("profile", ["smoke", "default"])
 def test_overlay_dry_run(profile):
-    r = dry_run(f"config/profiles/{profile}.yaml")
+    # A results root of its own: with the profile's real results already on disk (a second
+    # run of the test command), the ancient() inputs leave only the run configs to plan.
+    r = snakemake("-n", "--forceall", "--cores", "2", "--quiet", "rules",
+                  "--configfile", f"config/profiles/{profile}.yaml", "--config", f"profile=dryrun_{profile}")
     assert r.returncode == 0, r.stdout + r.stderr
     c = job_counts(r.stdout + r.stderr)
     assert c["index"] == 1 and c["claims"] == 1
