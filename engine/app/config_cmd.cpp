@@ -3,11 +3,8 @@
 // JSON a result file stores as its `config` attribute; docs/parameters.md is generated from
 // it (workflow/scripts/docs_parameters.py). Exit 2 with the key named on bad input.
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <memory>
-#include <unistd.h>
 
 #include "commands.hpp"
 #include "crushbox/io/shear_config.hpp"
@@ -36,16 +33,10 @@ std::function<int()> add_config_command(CLI::App& app) {
       std::cout << text;
       return 0;
     }
-    const std::string tmp = a->out + ".tmp-" + std::to_string(getpid());
-    {
-      std::ofstream f(tmp);
-      if (!f) {
-        std::fprintf(stderr, "crushbox config: %s: cannot write\n", a->out.c_str());
-        return 2;
-      }
-      f << text;
+    if (!write_text_atomic(a->out, text)) {
+      std::fprintf(stderr, "crushbox config: %s: cannot write\n", a->out.c_str());
+      return 2;
     }
-    std::filesystem::rename(tmp, a->out);
     return 0;
   };
 }

@@ -2,11 +2,8 @@
 // pattern of SPEC §2.3 from the engine's own code (physics/fragments.hpp), for Fig. 6:
 // the parent and its four children at birth and grown, in metres. Written atomically.
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <unistd.h>
 
 #include "commands.hpp"
 #include "crushbox/physics/fragments.hpp"
@@ -41,16 +38,10 @@ std::function<int()> add_fragments_command(CLI::App& app) {
     j["children"] = nlohmann::ordered_json::array();
     for (const SphereState& c : kids)
       j["children"].push_back({{"x", {c.x.x(), c.x.y(), c.x.z()}}, {"r_birth", c.r}, {"r_final", fragment_final_radius(parent.r)}});
-    const std::string tmp = a->out + ".tmp-" + std::to_string(getpid());
-    {
-      std::ofstream f(tmp);
-      if (!f) {
-        std::fprintf(stderr, "crushbox fragments: %s: cannot write\n", a->out.c_str());
-        return 2;
-      }
-      f << j.dump(2) << "\n";
+    if (!write_text_atomic(a->out, j.dump(2) + "\n")) {
+      std::fprintf(stderr, "crushbox fragments: %s: cannot write\n", a->out.c_str());
+      return 2;
     }
-    std::filesystem::rename(tmp, a->out);
     return 0;
   };
 }

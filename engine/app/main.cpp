@@ -1,4 +1,7 @@
 #include <exception>
+#include <filesystem>
+#include <fstream>
+#include <unistd.h>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -13,6 +16,18 @@ const std::string& command_line() { return g_command_line; }
 void set_command_line(int argc, char** argv) {
   g_command_line.clear();
   for (int k = 0; k < argc; ++k) g_command_line += (k ? " " : "") + std::string(argv[k]);
+}
+bool write_text_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
+  std::error_code ec;
+  bool ok = false;
+  {
+    std::ofstream f(tmp);
+    ok = static_cast<bool>(f << text) && static_cast<bool>(f.flush());
+  }
+  if (ok) std::filesystem::rename(tmp, path, ec);
+  if (!ok || ec) std::filesystem::remove(tmp, ec);
+  return ok && !ec;
 }
 }  // namespace crushbox::app
 
