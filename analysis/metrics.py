@@ -68,6 +68,17 @@ def residual(u: np.ndarray, tau: np.ndarray, fraction: float = 0.1) -> float:
     return float(np.mean(np.asarray(tau, dtype=float)[u >= start]))
 
 
+def damping_work_fraction(crushing_summary: dict) -> float | None:
+    """Share of the walls' work in shear [-] that local damping took: −W_damping / W_walls from
+    a result's /crushing attributes (both J). None where the file predates the damping
+    bookkeeping or the walls did no work. Quasi-static shearing needs it small: the stress on
+    the walls pays for damping as well as for friction and dilation."""
+    w, d = crushing_summary.get("wall_work"), crushing_summary.get("damping_work")
+    if w is None or d is None or not w:
+        return None
+    return float(-d / w)
+
+
 def stress_ratio(tau, sigma):
     """Stress ratio tau/sigma [-] (both in Pa; arrays broadcast)."""
     return np.asarray(tau, dtype=float) / np.asarray(sigma, dtype=float)

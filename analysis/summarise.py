@@ -77,6 +77,7 @@ def _engine_balances(c: dict) -> dict | None:
         "volume_balance_with_growing": _f((c["volume_final"] + c["missing_volume"]) / c["volume_initial"] - 1.0),
         "growing_children": int(c["growing_children"]),
         "wall_work_J": _f(c["wall_work"]),
+        "damping_work_fraction": _f(metrics.damping_work_fraction(c)),
         "growth_work_J": _f(c["growth_work_total"]),
         "kinetic_energy_injected_total_J": _f(c["kinetic_energy_injected_total"]),
         "kinetic_energy_injected_max_J": _f(c["kinetic_energy_injected_max"]),

@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from analysis import metrics  # noqa: E402
 from figures import common, style  # noqa: E402
 
 STEM = "rate_independence"
@@ -79,6 +80,7 @@ def study(manifest: common.Manifest, runs: list[common.Run]) -> list[dict]:
                 rates.append({"run": r.name, "factor": f, "shear_velocity_mm_s": r.shear_velocity_mm_s,
                               "alias_of": common.entry(manifest, r).get("alias_of"),
                               "inertial_number_max": common.inertial_number(r.load())[1],
+                              "damping_work_fraction": metrics.damping_work_fraction(r.load().crushing_summary),
                               "upper_box": up, "lower_box": lo})
             for row in rates:
                 for key, nums in (("upper_box", upper), ("lower_box", lower)):
@@ -116,14 +118,15 @@ def caption_tables(groups: list[dict]) -> str:
     def val(d, k, f="{:.3f}"):
         return "–" if d is None or d.get(k) is None else f.format(d[k])
 
-    t = ["| group | σn (kPa) | rate | v (mm/s) | I max | peak τ/σ | Δ peak | residual τ/σ | Δ residual | "
-         "lower box: peak | Δ | residual | Δ |", "|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    t = ["| group | σn (kPa) | rate | v (mm/s) | I max | damping work / wall work | peak τ/σ | Δ peak | "
+         "residual τ/σ | Δ residual | lower box: peak | Δ | residual | Δ |",
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for g in groups:
         for row in g["rates"]:
             up, lo = row["upper_box"], row["lower_box"]
             t.append(f"| {g['group']} | {g['sigma_kPa']:g} | {row['factor']:g}× | "
                      f"{common._fmt(row['shear_velocity_mm_s'], '{:g}')} | {common._fmt(row['inertial_number_max'])} | "
-                     f"{val(up, 'peak')} | {common.pct(up and up.get('peak_change'))} | {val(up, 'residual')} | "
+                     f"{common.pct(row['damping_work_fraction'], '{:.1f} %')} | {val(up, 'peak')} | {common.pct(up and up.get('peak_change'))} | {val(up, 'residual')} | "
                      f"{common.pct(up and up.get('residual_change'))} | {val(lo, 'peak')} | "
                      f"{common.pct(lo and lo.get('peak_change'))} | {val(lo, 'residual')} | "
                      f"{common.pct(lo and lo.get('residual_change'))} |")

@@ -162,3 +162,11 @@ def test_crush_spatial_distribution_uniform_vs_concentrated():
     assert r["shear_plane"] == 1.0 and r["enrichment_either"] > 3
     empty = m.crush_spatial_distribution(np.zeros((0, 3)), np.zeros(0), W, H / 2, cu, ch, 1e-3, 1e-3)
     assert empty["events"] == 0 and empty["either"] is None
+
+
+def test_damping_work_fraction():
+    # the walls did 2 J, damping took 0.1 J: 5 %
+    assert m.damping_work_fraction({"wall_work": 2.0, "damping_work": -0.1}) == pytest.approx(0.05)
+    # files from before the damping bookkeeping, and runs whose walls did no work
+    assert m.damping_work_fraction({"wall_work": 2.0}) is None
+    assert m.damping_work_fraction({"wall_work": 0.0, "damping_work": 0.0}) is None

@@ -128,3 +128,49 @@ TEST(Damping, LocalDampingInTheMovingFrameDoesNotBrake) {
   EXPECT_LT(std::abs(loss), 1e-3);
   EXPECT_LT(o.ke_internal1, 0.1 * free.ke_internal1);
 }
+
+// The work local damping does is reported per step (series `damping_work`, docs/hdf5.md)
+// so that a shear run can show how much of the walls' work damping takes. A particle in
+// free fall has F = m·g and F_d = −α·m·|g| against its motion, so once it falls the
+// damping work is exactly −α times the work of gravity, and with the step's mid
+// velocities the leapfrog's kinetic energy balance ΔKE = W_gravity + W_damping is exact.
+TEST(Damping, DampingWorkClosesTheEnergyBalanceOfAFallingSphere) {
+  one_thread();
+  Simulation s;
+  s.params.contact.kn = s.params.contact.ks = 5.5e8;
+  const double alpha = 0.3;
+  s.params.local_damping = alpha;
+  s.params.gravity = Vec3(0.0, 0.0, -9.81);
+  s.domain.lo0 = Vec3::Constant(-1.0);
+  s.domain.hi0 = Vec3::Constant(1.0);
+  ParticleInit p;
+  p.radius = kR;
+  p.density = kRho;
+  p.velocity = Vec3(0.0, 0.0, 0.2);  // thrown up: damping opposes gravity first, then aids it
+  s.particles.add(p);
+  s.params.dt = 1e-4;
+  s.init();
+  const double m = s.particles.m[0];
+  auto ke = [&] { return 0.5 * m * s.particles.v[0].squaredNorm(); };
+  double w_g_up = 0, w_d_up = 0, w_g_down = 0, w_d_down = 0;
+  const double ke0 = ke();
+  for (int k = 0; k < 2000; ++k) {
+    const Vec3 v0 = s.particles.v[0];
+    s.step();
+    const Vec3 vm = 0.5 * (v0 + s.particles.v[0]);
+    const double wg = s.params.dt * m * s.params.gravity.dot(vm);
+    // sort by the direction of motion at the step's start (the sign local damping sees)
+    (v0.z() > 0 ? w_g_up : w_g_down) += wg;
+    (v0.z() > 0 ? w_d_up : w_d_down) += s.last_damping_work();
+  }
+  const double w_g = w_g_up + w_g_down, w_d = w_d_up + w_d_down;
+  report("(KE1 - KE0 - W_g - W_d) / W_g", (ke() - ke0 - w_g - w_d) / w_g, 0.0);
+  report("W_d / W_g while falling", w_d_down / w_g_down, -alpha);
+  EXPECT_NEAR(ke() - ke0, w_g + w_d, 1e-12 * std::abs(w_g));
+  EXPECT_GT(w_g_down, 0.0);
+  // steps that start falling: sign(v) is fixed, so the ratio is −α to round-off (the step
+  // that turns round starts rising and is in the other sum)
+  EXPECT_NEAR(w_d_down / w_g_down, -alpha, 1e-12);
+  EXPECT_LT(w_d_up, 0.0);  // rising: damping takes energy as well
+  EXPECT_LT(w_d, 0.0);
+}

@@ -6,6 +6,10 @@
 #include <stdexcept>
 #include <string>
 
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
 namespace crushbox {
 
 namespace {
@@ -21,14 +25,26 @@ bool is_zero(const ContactHistory& h) {
   return h.shear_force.squaredNorm() == 0.0 && h.rolling_moment.squaredNorm() == 0.0;
 }
 
-// Looks up (a, b) in a sorted archive; null if absent.
-const Simulation::HistoryEntry* find_entry(const std::vector<Simulation::HistoryEntry>& archive,
-                                           ParticleId a, ParticleId b) {
-  Simulation::HistoryEntry key{a, b, {}};
-  auto it = std::lower_bound(archive.begin(), archive.end(), key, entry_less);
-  if (it != archive.end() && it->a == a && it->b == b) return &*it;
+}  // namespace
+
+// Looks up (a, b) in the sorted archive: the entries of a are the range archive_first_[a]
+// .. archive_first_[a + 1] (a handful), so a rebuild finds each pair's history in O(1)
+// instead of a binary search over every stored contact. Null if absent.
+const Simulation::HistoryEntry* Simulation::find_archived(ParticleId a, ParticleId b) const {
+  if (a < 0 || static_cast<std::size_t>(a) + 1 >= archive_first_.size()) return nullptr;
+  for (std::uint32_t k = archive_first_[a]; k < archive_first_[a + 1]; ++k)
+    if (archive_[k].b == b) return &archive_[k];
   return nullptr;
 }
+
+void Simulation::index_archive() {
+  const ParticleId top = archive_.empty() ? -1 : archive_.back().a;  // sorted by a first
+  archive_first_.assign(static_cast<std::size_t>(top + 2), 0);
+  for (const HistoryEntry& e : archive_) ++archive_first_[static_cast<std::size_t>(e.a) + 1];
+  for (std::size_t k = 1; k < archive_first_.size(); ++k) archive_first_[k] += archive_first_[k - 1];
+}
+
+namespace {
 
 inline int sign_component(double x) { return (x > 0.0) - (x < 0.0); }
 
@@ -78,8 +94,7 @@ double Simulation::stable_time_step(double safety) const {
 
 void Simulation::archive_history() {
   if (archived_) return;  // already archived since the last rebuild (particle change)
-  archive_ = history();
-  std::sort(archive_.begin(), archive_.end(), entry_less);
+  archive_ = history();  // sorted by (a, b)
   archived_ = true;
 }
 
@@ -255,6 +270,7 @@ void Simulation::build_pairs() {
   const double* r = particles.r.data();
   const double skin = params.skin;
   const auto& g = grid_;
+  const bool sorted = params.sort_on_rebuild;
 
   auto cell_of = [&](std::size_t k, int c[3]) {
     for (int a = 0; a < 3; ++a) {
@@ -284,7 +300,15 @@ void Simulation::build_pairs() {
             else if (cc[a] >= g.n[a]) { cc[a] -= g.n[a]; wrap[a] = 1; }
           }
           const std::size_t cell = (static_cast<std::size_t>(cc[2]) * g.n[1] + cc[1]) * g.n[0] + cc[0];
-          for (std::uint32_t q = g.cell_start[cell]; q < g.cell_start[cell + 1]; ++q) {
+          std::uint32_t q0 = g.cell_start[cell];
+          const std::uint32_t q1 = g.cell_start[cell + 1];
+          // sorted storage: cell_particles[q] = q, so the partners j > i of a cell are a
+          // contiguous tail and cells below i's hold none (the visit order is unchanged)
+          if (sorted) {
+            if (q1 <= i + 1) continue;
+            q0 = std::max(q0, static_cast<std::uint32_t>(i + 1));
+          }
+          for (std::uint32_t q = q0; q < q1; ++q) {
             const std::uint32_t j = g.cell_particles[q];
             if (j <= i) continue;
             std::array<std::int8_t, 3> s = wrap;
@@ -300,12 +324,33 @@ void Simulation::build_pairs() {
         }
   };
 
+  // One search pass: each thread collects the candidates of a contiguous block of i into
+  // its own buffer; the blocks are then concatenated in i order, so the list is the same
+  // whatever the thread count.
   pair_off_.assign(n + 1, 0);
-#pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t cnt = 0;
-    visit(i, [&](std::uint32_t, const std::array<std::int8_t, 3>&) { ++cnt; });
-    pair_off_[i + 1] = cnt;
+#pragma omp parallel
+  {
+#ifdef _OPENMP
+    const std::size_t t = static_cast<std::size_t>(omp_get_thread_num()),
+                      nt = static_cast<std::size_t>(omp_get_num_threads());
+#else
+    const std::size_t t = 0, nt = 1;
+#endif
+#pragma omp single
+    {
+      build_buf_.resize(nt);
+      build_block_.assign(nt + 1, 0);
+    }
+    const std::size_t b = n * t / nt, e = n * (t + 1) / nt;
+    auto& buf = build_buf_[t];
+    buf.clear();
+    for (std::size_t i = b; i < e; ++i) {
+      const std::size_t before = buf.size();
+      visit(i, [&](std::uint32_t j, const std::array<std::int8_t, 3>& s) { buf.push_back({j, encode_shift(s)}); });
+      pair_off_[i + 1] = static_cast<std::uint32_t>(buf.size() - before);
+    }
+    build_block_[t] = b;
+    if (t + 1 == nt) build_block_[nt] = n;
   }
   for (std::size_t i = 0; i < n; ++i) pair_off_[i + 1] += pair_off_[i];
   const std::size_t np = pair_off_[n];
@@ -319,26 +364,30 @@ void Simulation::build_pairs() {
     a->assign(np, 0.0);
   pair_touch_.assign(np, 0);
   const auto& id = particles.id;
+  const std::size_t nblocks = build_buf_.size();
 #pragma omp parallel for schedule(static)
-  for (std::size_t i = 0; i < n; ++i) {
-    std::uint32_t p = pair_off_[i];
-    visit(i, [&](std::uint32_t j, const std::array<std::int8_t, 3>& s) {
-      pair_i_[p] = static_cast<std::uint32_t>(i);
-      pair_j_[p] = j;
-      pair_shift_[p] = encode_shift(s);
-      // inertial masses: the dashpot is a fraction of the critical damping of the
-      // oscillator the integrator sees (fragments carry an inertial-mass scale)
-      const double m_eff = effective(particles.mass_scale[i] * particles.m[i], particles.mass_scale[j] * particles.m[j]);
-      pair_damp_n_[p] = dashpot_coefficient(params.contact.beta_n, m_eff, params.contact.kn);
-      pair_damp_s_[p] = dashpot_coefficient(params.contact.beta_s, m_eff, params.contact.ks);
-      const ParticleId a = id[i], b = id[j];
-      if (const HistoryEntry* e = find_entry(archive_, std::min(a, b), std::max(a, b))) {
-        const double sgn = a < b ? 1.0 : -1.0;
-        hfx_[p] = sgn * e->h.shear_force.x(); hfy_[p] = sgn * e->h.shear_force.y(); hfz_[p] = sgn * e->h.shear_force.z();
-        hmx_[p] = sgn * e->h.rolling_moment.x(); hmy_[p] = sgn * e->h.rolling_moment.y(); hmz_[p] = sgn * e->h.rolling_moment.z();
+  for (std::size_t t = 0; t < nblocks; ++t) {
+    const auto& buf = build_buf_[t];
+    std::size_t q = 0;
+    for (std::size_t i = build_block_[t]; i < build_block_[t + 1]; ++i) {
+      for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p, ++q) {
+        const std::uint32_t j = buf[q].j;
+        pair_i_[p] = static_cast<std::uint32_t>(i);
+        pair_j_[p] = j;
+        pair_shift_[p] = buf[q].shift;
+        // inertial masses: the dashpot is a fraction of the critical damping of the
+        // oscillator the integrator sees (fragments carry an inertial-mass scale)
+        const double m_eff = effective(particles.mass_scale[i] * particles.m[i], particles.mass_scale[j] * particles.m[j]);
+        pair_damp_n_[p] = dashpot_coefficient(params.contact.beta_n, m_eff, params.contact.kn);
+        pair_damp_s_[p] = dashpot_coefficient(params.contact.beta_s, m_eff, params.contact.ks);
+        const ParticleId a = id[i], b = id[j];
+        if (const HistoryEntry* e = find_archived(std::min(a, b), std::max(a, b))) {
+          const double sgn = a < b ? 1.0 : -1.0;
+          hfx_[p] = sgn * e->h.shear_force.x(); hfy_[p] = sgn * e->h.shear_force.y(); hfz_[p] = sgn * e->h.shear_force.z();
+          hmx_[p] = sgn * e->h.rolling_moment.x(); hmy_[p] = sgn * e->h.rolling_moment.y(); hmz_[p] = sgn * e->h.rolling_moment.z();
+        }
       }
-      ++p;
-    });
+    }
   }
   // reverse list
   rev_off_.assign(n + 1, 0);
@@ -363,33 +412,30 @@ void Simulation::build_wall_candidates() {
     const double cut = particles.r[k] + params.skin;
     return (walls[w].closest_point(particles.x[k]) - particles.x[k]).squaredNorm() < cut * cut;
   };
+  wc_wall_.clear();  // one pass: candidates in (particle, wall) order
   for (std::size_t k = 0; k < n; ++k) {
-    std::uint32_t cnt = 0;
-    for (std::size_t w = 0; w < walls.size(); ++w) cnt += near(k, w);
-    wc_off_[k + 1] = wc_off_[k] + cnt;
+    for (std::size_t w = 0; w < walls.size(); ++w)
+      if (near(k, w)) wc_wall_.push_back(static_cast<std::uint16_t>(w));
+    wc_off_[k + 1] = static_cast<std::uint32_t>(wc_wall_.size());
   }
   const std::size_t nc = wc_off_[n];
-  wc_wall_.resize(nc);
   wc_hist_.assign(nc, ContactHistory{});
   wc_f_.resize(nc); wc_m_.resize(nc); wc_n_.resize(nc); wc_point_.resize(nc); wc_a_.resize(nc);
   wc_touch_.assign(nc, 0);
-  for (std::size_t k = 0; k < n; ++k) {
-    std::uint32_t c = wc_off_[k];
-    for (std::size_t w = 0; w < walls.size(); ++w) {
-      if (!near(k, w)) continue;
-      wc_wall_[c] = static_cast<std::uint16_t>(w);
-      if (const HistoryEntry* e = find_entry(archive_, particles.id[k], -1 - ParticleId(w))) wc_hist_[c] = e->h;
-      ++c;
-    }
-  }
+  if (!archive_.empty())
+    for (std::size_t k = 0; k < n; ++k)
+      for (std::uint32_t c = wc_off_[k]; c < wc_off_[k + 1]; ++c)
+        if (const HistoryEntry* e = find_archived(particles.id[k], -1 - ParticleId(wc_wall_[c]))) wc_hist_[c] = e->h;
 }
 
 void Simulation::rebuild() {
   archive_history();
+  index_archive();
   wrap_periodic();
   build_pairs();
   build_wall_candidates();
   archive_.clear();
+  archive_first_.clear();
   archived_ = false;
   x_build_ = particles.x;
   r_build_ = particles.r;
@@ -624,6 +670,7 @@ void Simulation::integrate() {
   const Vec3 g = params.gravity;
   const DampingFrame frame = params.damping_frame;
   auto& P = particles;
+  damping_w_.assign(alpha > 0.0 ? n : 0, 0.0);
 #pragma omp parallel for schedule(static)
   for (std::size_t i = 0; i < n; ++i) {
     if (P.fixed[i]) continue;
@@ -633,15 +680,26 @@ void Simulation::integrate() {
       // PFC local damping: F_d = −α·|F_k|·sign(v_k − v_ref,k), per component (v_ref = 0
       // unless the damping frame is split, see DampingFrame)
       const Vec3 vr = P.v[i] - frame.reference(P.x[i]);
+      Vec3 fd, td;
       for (int a = 0; a < 3; ++a) {
-        f[a] -= alpha * std::abs(f[a]) * sign_component(vr[a]);
-        t[a] -= alpha * std::abs(t[a]) * sign_component(P.w[i][a]);
+        fd[a] = -alpha * std::abs(f[a]) * sign_component(vr[a]);
+        td[a] = -alpha * std::abs(t[a]) * sign_component(P.w[i][a]);
       }
+      f += fd;
+      t += td;
+      const Vec3 v0 = P.v[i], w0 = P.w[i];
+      P.v[i] += (dt * P.inv_m[i]) * f;
+      P.w[i] += (dt * P.inv_i[i]) * t;
+      damping_w_[i] = 0.5 * dt * (fd.dot(v0 + P.v[i]) + td.dot(w0 + P.w[i]));
+    } else {
+      P.v[i] += (dt * P.inv_m[i]) * f;
+      P.w[i] += (dt * P.inv_i[i]) * t;
     }
-    P.v[i] += (dt * P.inv_m[i]) * f;
-    P.w[i] += (dt * P.inv_i[i]) * t;
     P.x[i] += dt * P.v[i];
   }
+  double w = 0.0;
+  for (double wi : damping_w_) w += wi;
+  damping_work_ = w;
   for (Wall& wl : walls) wl.centre += dt * wl.velocity;
 }
 

@@ -95,6 +95,11 @@ class Simulation {
   std::vector<std::uint16_t> coordination() const;
   // Σ ½ m v² + ½ I ω² with physical masses and the half-step velocities v(t − dt/2) [J].
   double kinetic_energy() const;
+  // Work done by local damping in the last step [J]: Σ dt·(F_d·v + M_d·ω) over free particles,
+  // with the step's mid velocities (v(t − dt/2) + v(t + dt/2))/2 on the inertial masses, so
+  // that ΔKE = work of contacts, gravity and damping holds exactly in the leapfrog. Negative
+  // when damping removes energy; 0 without damping.
+  double last_damping_work() const { return damping_work_; }
 
   // Contact history of a particle pair, by ids, oriented as the force on `a`, if the pair
   // is in the neighbour list (for tests and state files).
@@ -112,6 +117,8 @@ class Simulation {
  private:
   void rebuild();
   void archive_history();
+  void index_archive();
+  const HistoryEntry* find_archived(ParticleId a, ParticleId b) const;
   void wrap_periodic();
   void sort_by_cell();
   void build_pairs();
@@ -125,6 +132,8 @@ class Simulation {
 
   double time_ = 0.0;
   std::int64_t steps_ = 0, rebuilds_ = 0;
+  double damping_work_ = 0.0;        // [J], last step
+  std::vector<double> damping_w_;    // per particle, summed in index order (determinism)
   bool initialised_ = false;
   bool force_rebuild_ = true;
 
@@ -141,6 +150,10 @@ class Simulation {
   // periodic image of j, −1/0/+1 box lengths per axis, two bits per axis (32-bit: the
   // lane width of the pair indices in the vector loop)
   std::vector<std::int32_t> pair_shift_;
+  // the neighbour search's per-thread candidate buffers and their blocks of i (build_pairs)
+  struct Candidate { std::uint32_t j; std::int32_t shift; };
+  std::vector<std::vector<Candidate>> build_buf_;
+  std::vector<std::size_t> build_block_;
   // contact history: shear spring force and rolling moment on i [N], [N·m]
   std::vector<double> hfx_, hfy_, hfz_, hmx_, hmy_, hmz_;
   // per-pair constants cached at rebuild: dashpot coefficients [N·s/m] (masses do not
@@ -176,6 +189,7 @@ class Simulation {
 
   // history archived by id before a rebuild (sorted by key)
   std::vector<HistoryEntry> archive_;
+  std::vector<std::uint32_t> archive_first_;  // CSR of archive_ by a (index_archive)
   bool archived_ = false;
 
   bool record_next_ = false, recorded_ = false;

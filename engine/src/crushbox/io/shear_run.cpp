@@ -284,7 +284,8 @@ void run_shear(const LoadedShearConfig& lc, const ShearRunOptions& opt) {
   for (const SeriesRow& r : a.shear_series) peak = std::max(peak, r.tau_nominal / lc.cfg.axial_stress);
   std::cerr << "crushbox shear: " << total << " steps, u = " << 1e3 * a.displacement() << " mm, peak tau/sigma "
             << peak << ", servo mean |dev| " << 100.0 * a.servo.mean_abs() << " %, max " << 100.0 * a.servo.max_abs
-            << " %\n";
+            << " %, local damping work " << (a.wall_work != 0.0 ? -100.0 * a.damping_work / a.wall_work : 0.0)
+            << " % of the wall work, " << a.sim.rebuild_count() << " neighbour-list rebuilds\n";
 }
 
 }  // namespace crushbox

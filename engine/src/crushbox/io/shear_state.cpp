@@ -71,6 +71,7 @@ void write_series(h5::Group& parent, const std::string& name, const std::vector<
   col("platen_contacts", [](const SeriesRow& r) { return r.platen_contacts; });
   col("outside", [](const SeriesRow& r) { return r.outside; });
   col("wall_work", [](const SeriesRow& r) { return r.wall_work; });
+  col("damping_work", [](const SeriesRow& r) { return r.damping_work; });
   std::vector<std::int64_t> cr;
   for (const SeriesRow& r : rows) cr.insert(cr.end(), r.crush, r.crush + 4);
   g.write_rows("crush_events", cr, 4);
@@ -92,13 +93,14 @@ std::vector<SeriesRow> read_series(const h5::Group& parent, const std::string& n
              in = d("inertial_number");
   const auto cr = g.read<std::int64_t>("crush_events").data;
   const auto ww = g.has("wall_work") ? d("wall_work") : std::vector<double>(n, 0.0);
+  const auto dw = g.has("damping_work") ? d("damping_work") : std::vector<double>(n, 0.0);
   const auto tl = g.has("shear_stress_lower_box") ? d("shear_stress_lower_box") : std::vector<double>(n, 0.0);
   for (std::size_t k = 0; k < n; ++k) {
     SeriesRow& r = rows[k];
     r.step = step[k]; r.time = t[k]; r.stage = stage[k]; r.displacement = u[k]; r.tau_nominal = tn[k];
     r.tau_corrected = tc[k]; r.sigma_axial = sa[k]; r.height = h[k]; r.height_change = dh[k]; r.porosity = po[k];
     r.particles = pc[k]; r.kinetic_energy = ke[k]; r.ufr = ufr[k]; r.coordination = z[k]; r.inertial_number = in[k];
-    r.platen_contacts = plc[k]; r.outside = out[k]; r.wall_work = ww[k]; r.tau_lower = tl[k];
+    r.platen_contacts = plc[k]; r.outside = out[k]; r.wall_work = ww[k]; r.damping_work = dw[k]; r.tau_lower = tl[k];
     for (int c = 0; c < 4; ++c) r.crush[c] = cr[4 * k + c];
   }
   return rows;
@@ -291,6 +293,7 @@ void write_shear_state(h5::Group& root, const Apparatus& a, const json& config,
   st.set_attr("rng_mt19937_64", rs.str());
   st.write("crush_events", std::vector<std::int64_t>(a.crush, a.crush + 4));
   st.set_attr("wall_work", a.wall_work);
+  st.set_attr("damping_work", a.damping_work);
   st.set_attr("shear_start_mass", a.shear_start_mass);
   st.set_attr("shear_start_volume", a.shear_start_volume);
   st.set_attr("growth_steps", a.fragmentation.params.growth_steps);  // after any dt rescaling
@@ -449,6 +452,7 @@ void read_shear_state(const std::string& path, Apparatus& a) {
   const auto cr = st.read<std::int64_t>("crush_events").data;
   for (int k = 0; k < 4; ++k) a.crush[k] = cr[k];
   a.wall_work = st.has_attr("wall_work") ? st.attr_double("wall_work") : 0.0;
+  a.damping_work = st.has_attr("damping_work") ? st.attr_double("damping_work") : 0.0;
   a.shear_start_mass = st.has_attr("shear_start_mass") ? st.attr_double("shear_start_mass") : 0.0;
   a.shear_start_volume = st.has_attr("shear_start_volume") ? st.attr_double("shear_start_volume") : 0.0;
   a.fragmentation = Fragmentation{};
@@ -511,6 +515,7 @@ void write_shear_result(h5::Group& root, const Apparatus& a, const json& config)
     cg.set_attr("growing_children", static_cast<std::int64_t>(fr.growing.size()));
     cg.set_attr("missing_volume", fr.missing_volume(a.sim.particles));
     cg.set_attr("wall_work", a.wall_work);
+    cg.set_attr("damping_work", a.damping_work);
     double gw = 0.0, ke_sum = 0.0, ke_max = 0.0, ov = 0.0, birth = 0.0;
     for (const CrushEvent& e : fr.events) {
       gw += e.growth_work;

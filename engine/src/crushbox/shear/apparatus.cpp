@@ -271,8 +271,10 @@ void Apparatus::advance(bool record) {
   if (record) sim.record_next_step();
   sim.step();
   if (crushing && record) fragmentation.sample_overlaps(sim);
-  if (stage == Stage::shear)  // work of the walls on the particles: −F_wall·v_wall·dt
+  if (stage == Stage::shear) {  // work of the walls on the particles: −F_wall·v_wall·dt
     for (const Wall& w : sim.walls) wall_work -= w.force.dot(w.velocity) * sim.params.dt;
+    damping_work += sim.last_damping_work();
+  }
   const double s_now = platen.force.z() / A;
   if (stage == Stage::compress && height() <= cfg.box_height) begin_consolidation();
   if (stage == Stage::shear) {
@@ -358,6 +360,7 @@ SeriesRow Apparatus::measure(bool need) {
   row.outside = count_outside();
   for (int g = 0; g < 4; ++g) row.crush[g] = crush[g];
   row.wall_work = wall_work;
+  row.damping_work = damping_work;
   return row;
 }
 
@@ -416,6 +419,7 @@ void Apparatus::begin_shear() {
   shear_start_height = height();
   servo = {};
   wall_work = 0.0;
+  damping_work = 0.0;
   shear_start_mass = total_mass();
   shear_start_volume = solid_volume();
   apply_stage_params();  // the shear stage's damping

@@ -55,6 +55,7 @@ struct SeriesRow {
   std::int64_t outside = 0;    // particle centres outside the box (must stay 0)
   std::int64_t crush[4] = {0, 0, 0, 0};  // cumulative crush events by generation 0..3
   double wall_work = 0;        // work done by the walls on the particles since shear start [J]
+  double damping_work = 0;     // work done by local damping since shear start [J] (< 0: removed)
 };
 
 // A contact and particle snapshot (fabric, SPEC §2.5).
@@ -116,6 +117,7 @@ class Apparatus {
   // Crushing (shear stage, unless cfg.unbreakable): events, growing children, strengths.
   Fragmentation fragmentation;
   double wall_work = 0;               // work of the walls on the particles in shear [J]
+  double damping_work = 0;            // work of local damping on the particles in shear [J]
   double shear_start_mass = 0;        // Σ physical masses at the start of shear [kg]
   double shear_start_volume = 0;      // Σ particle volumes at the start of shear [m³]
   double total_mass() const;          // Σ physical masses now [kg]
