@@ -260,11 +260,17 @@ def c4(rs: RunSet, cfg: dict) -> Verdict:
     nums = {"crushed_fraction": cr["crushed_fraction"], "crushed_twice_fraction": cr["crushed_twice_fraction"],
             "twice_range": [lo, hi]}
     parts = [Part("almost all crushed", "pass" if cr["crushed_fraction"] >= c["crushed_min"] else "fail",
-                  f"{cr['crushed_fraction']:.1%} of the originals crushed (≥ {c['crushed_min']:.0%} needed)"),
-             Part("about 20 % crushed twice",
-                  "pass" if lo <= cr["crushed_twice_fraction"] <= hi else "fail",
-                  f"{cr['crushed_twice_fraction']:.1%} crushed twice ({lo:.0%}–{hi:.0%} needed)")]
+                  f"{cr['crushed_fraction']:.1%} of the originals crushed (≥ {c['crushed_min']:.0%} needed)")]
     used = [r.name]
+    if cr.get("children_can_crush") is False:
+        # the profile's d_lim is above the children's size (a declared cascade stop)
+        why = "the profile's d_lim keeps the children from crushing, so nothing can crush twice"
+        parts += [Part("about 20 % crushed twice", "not evaluable", why),
+                  Part("more secondary crushing at higher stress", "not evaluable", why)]
+        return Verdict("C4", combine(parts), "", nums, parts, used)
+    parts.append(Part("about 20 % crushed twice",
+                      "pass" if lo <= cr["crushed_twice_fraction"] <= hi else "fail",
+                      f"{cr['crushed_twice_fraction']:.1%} crushed twice ({lo:.0%}–{hi:.0%} needed)"))
     r3 = rs.get_run(c["group"], c["sigma_more_kPa"])
     if r3 is None:
         parts.append(Part("more secondary crushing at higher stress", "not evaluable",

@@ -68,6 +68,17 @@ def residual(u: np.ndarray, tau: np.ndarray, fraction: float = 0.1) -> float:
     return float(np.mean(np.asarray(tau, dtype=float)[u >= start]))
 
 
+def children_can_crush(original_diameters: np.ndarray, d_lim: float | None) -> bool | None:
+    """Whether a first-generation child [m] can crush again: the largest child, the largest
+    original's diameter × 4^(−1/3) (volume-conserving growth), exceeds d_lim [m]. None when
+    d_lim or the originals are unknown. A profile may raise d_lim above the children's size
+    to stop cascades (config/profiles/default.yaml); "crushed twice" is then undefined."""
+    d = np.asarray(original_diameters, dtype=float)
+    if d_lim is None or len(d) == 0:
+        return None
+    return bool(d.max() * 4.0 ** (-1.0 / 3.0) > d_lim)
+
+
 def damping_work_fraction(crushing_summary: dict) -> float | None:
     """Share of the walls' work in shear [-] that local damping took: −W_damping / W_walls from
     a result's /crushing attributes (both J). None where the file predates the damping

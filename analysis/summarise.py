@@ -134,6 +134,9 @@ def summarise(r: ShearResult, params: dict) -> dict:
             "crushed_fraction": metrics.crushed_fraction(ev["generation"], n0),
             "crushed_twice_fraction": metrics.crushed_twice_fraction(
                 ev["parent_id"], ev["child_ids"], ev["generation"], n0),
+            "children_can_crush": (None if r.unbreakable or initial is None else metrics.children_can_crush(
+                2 * np.asarray(initial["r"], dtype=float)[np.asarray(initial["generation"]) == 0],
+                crushing["d_lim_mm"] * 1e-3 if "d_lim_mm" in crushing else None)),
             "growth_work_J": _f(np.sum(ev["growth_work"])),
             "kinetic_energy_injected_J": _f(np.sum(ev["kinetic_energy_injected"])),
             "max_overlap_ratio": _f(np.max(ev["max_overlap_ratio"])) if len(ev["generation"]) else None,

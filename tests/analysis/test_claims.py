@@ -230,6 +230,21 @@ def test_c4_without_300_is_partly_not_evaluable_but_fails_on_a_measured_part():
     assert verdicts(runs)["C4"]["verdict"] == "fail"
 
 
+def test_c4_second_crushing_not_evaluable_when_children_cannot_crush():
+    # a profile whose d_lim is above the children's size (config/profiles/default.yaml)
+    runs = world()
+    for r in runs:
+        r.s["crushing"]["children_can_crush"] = False
+    e = verdicts(runs)["C4"]
+    parts = {p["name"]: p["verdict"] for p in e["parts"]}
+    assert parts == {"almost all crushed": "pass", "about 20 % crushed twice": "not evaluable",
+                     "more secondary crushing at higher stress": "not evaluable"}
+    assert e["verdict"] == "not evaluable"
+    # the part that can be measured still fails the claim when it fails
+    m_c4_almost_all(runs)
+    assert verdicts(runs)["C4"]["verdict"] == "fail"
+
+
 # ------------------------------------------------------------------------------ seeds
 def test_seed_scatter_reports_spread_and_flip():
     runs = world()

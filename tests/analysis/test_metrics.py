@@ -170,3 +170,13 @@ def test_damping_work_fraction():
     # files from before the damping bookkeeping, and runs whose walls did no work
     assert m.damping_work_fraction({"wall_work": 2.0}) is None
     assert m.damping_work_fraction({"wall_work": 0.0, "damping_work": 0.0}) is None
+
+
+def test_children_can_crush():
+    # 5 mm originals: children are 5 · 4^(−1/3) = 3.150 mm
+    d = np.array([4.0e-3, 5.0e-3, 4.5e-3])
+    assert m.children_can_crush(d, 1.0e-3) is True       # the paper's d_lim
+    assert m.children_can_crush(d, 3.2e-3) is False      # the default profile's cascade stop
+    assert m.children_can_crush(d, 3.14e-3) is True
+    assert m.children_can_crush(d, None) is None
+    assert m.children_can_crush(np.array([]), 1e-3) is None
