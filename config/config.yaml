@@ -24,7 +24,11 @@ main:                          # SPEC §1 test matrix: every group shears the sa
     box: {width_mm: 88, height_mm: 56}
     specimen: {porosity: 0.455, diameter_mm: 5.0, density_kg_m3: 2650}
     consolidation: {ufr_target: 1.0e-5}
-    shear: {velocity_mm_s: 50, displacement_mm: 17.6}
+    # Local damping while shearing 0.1, not the preparation's 0.7 (docs/shear.md, "Damping
+    # while shearing"): at 0.7 it took 11.6 % of the walls' work at 50 mm/s and tau/sigma
+    # over 2-10 mm fell 4.7 % per halving of the rate; at 0.1 it takes 3.5 % and halving
+    # 50 mm/s moves that mean by +0.1 % and the peak by < 2 % (unbreakable, 150 kPa).
+    shear: {velocity_mm_s: 50, displacement_mm: 17.6, local_damping: 0.1}
     output: {series_every_mm: 0.05, snapshots_mm: [0, 8.8, 17.6]}
 
 crushing:                      # breakable groups (docs/pipeline.md); q0_MPa comes from the group name
@@ -55,7 +59,7 @@ validation:                    # SPEC §1 large direct shear test on granite (co
         - {size_mm: 16,   percent_passing: 25}
         - {size_mm: 12.5, percent_passing: 12}
         - {size_mm: 10,   percent_passing: 0}
-    shear: {velocity_mm_s: 50, displacement_mm: 50}
+    shear: {velocity_mm_s: 50, displacement_mm: 50, local_damping: 0.1}  # as main (unmeasured for this box)
     output: {series_every_mm: 0.25, snapshots_mm: [0, 25, 50]}
 
 rate:                          # issue 6: rate independence, default velocity x factors

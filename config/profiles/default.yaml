@@ -39,7 +39,9 @@ main:
     compression: {platen_velocity_mm_s: 2000}
     consolidation: {ufr_target: 1.0e-2}
     servo: {max_velocity_mm_s: 2000}
-    shear: {velocity_mm_s: 250, displacement_mm: 12}
+    # local damping 0.7 while shearing, as measured here (the paper profile's 0.1 is
+    # untested at 250 mm/s)
+    shear: {velocity_mm_s: 250, displacement_mm: 12, local_damping: 0.7}
     output: {series_every_mm: 0.05, snapshots_mm: [0, 6, 12]}
 
 validation:
@@ -48,7 +50,7 @@ validation:
     compression: {platen_velocity_mm_s: 2000}
     consolidation: {ufr_target: 1.0e-2}
     servo: {max_velocity_mm_s: 2000}
-    shear: {velocity_mm_s: 500}
+    shear: {velocity_mm_s: 500, local_damping: 0.7}
 
 # Growth: 40,000 steps (3 ms) is 0.75 mm of shear at 250 mm/s. At 500 mm/s on the paper's
 # box (docs/crushing_results.md, "Growth duration against shear rate") 10,000 steps set

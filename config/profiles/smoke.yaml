@@ -15,7 +15,7 @@ main:
     compression: {platen_velocity_mm_s: 1000}   # 2000 mm/s blows up this small box
     consolidation: {ufr_target: 1.0e-4}
     servo: {max_velocity_mm_s: 2000}
-    shear: {velocity_mm_s: 1000, displacement_mm: 2.0}
+    shear: {velocity_mm_s: 1000, displacement_mm: 2.0, local_damping: 0.7}   # measured settings; paper: 0.1
     output: {series_every_mm: 0.02, snapshots_mm: [0, 1.0, 2.0]}
     run: {rebuild_every_steps: 2000}
 
@@ -33,7 +33,7 @@ validation:
     compression: {platen_velocity_mm_s: 1000}
     consolidation: {ufr_target: 1.0e-3}
     servo: {max_velocity_mm_s: 5000}
-    shear: {velocity_mm_s: 2500, displacement_mm: 5.0}
+    shear: {velocity_mm_s: 2500, displacement_mm: 5.0, local_damping: 0.7}
     output: {series_every_mm: 0.05, snapshots_mm: [0, 2.5, 5.0]}
     run: {rebuild_every_steps: 2000}
 
