@@ -27,14 +27,6 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 find_package(OpenMP REQUIRED)
 find_package(nlohmann_json REQUIRED)
 
-# Git commit for provenance, baked in at configure time.
-execute_process(COMMAND git rev-parse --short=12 HEAD
-  WORKING_DIRECTORY ${CMAKE_SOURCE_DIR} OUTPUT_VARIABLE CRUSHBOX_GIT_COMMIT
-  OUTPUT_STRIP_TRAILING_WHITESPACE ERROR_QUIET)
-if(NOT CRUSHBOX_GIT_COMMIT)
-  set(CRUSHBOX_GIT_COMMIT "unknown")
-endif()
-
 add_subdirectory(engine)
 
 include(CTest)

@@ -12,10 +12,19 @@ target_link_libraries(crushbox_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 
 # I/O: HDF5 (C API behind RAII), YAML scenes, LAMMPS data files.
 file(GLOB CRUSHBOX_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/crushbox/io/*.cpp)
+# The git commit in every output file is stamped at build time (cmake/commit_stamp.cmake):
+# a configure-time value went stale when commits were built without reconfiguring.
+set(CRUSHBOX_COMMIT_HEADER ${CMAKE_CURRENT_BINARY_DIR}/generated/crushbox_commit.h)
+add_custom_target(crushbox_commit_stamp
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DOUTPUT=${CRUSHBOX_COMMIT_HEADER}
+          -P ${PROJECT_SOURCE_DIR}/cmake/commit_stamp.cmake
+  BYPRODUCTS ${CRUSHBOX_COMMIT_HEADER}
+  COMMENT "Stamping the git commit for provenance")
 add_library(crushbox_io ${CRUSHBOX_IO_SOURCES})
+add_dependencies(crushbox_io crushbox_commit_stamp)
+target_include_directories(crushbox_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(crushbox_io PUBLIC crushbox_core HDF5::HDF5 yaml-cpp nlohmann_json::nlohmann_json)
-target_compile_definitions(crushbox_io PUBLIC
-  CRUSHBOX_VERSION="${PROJECT_VERSION}" CRUSHBOX_GIT_COMMIT="${CRUSHBOX_GIT_COMMIT}")
+target_compile_definitions(crushbox_io PUBLIC CRUSHBOX_VERSION="${PROJECT_VERSION}")
 
 # The command-line tool: one file per subcommand.
 file(GLOB CRUSHBOX_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)

@@ -493,6 +493,27 @@ TEST(SceneCommand, ExamplesRun) {
   EXPECT_LT(last.attr_double("kinetic_energy"), 1e-15);
 }
 
+// Provenance names the commit the binary was built from (stamped at build time, so a
+// rebuild after a commit without reconfiguring cannot leave an older commit in the files).
+TEST(SceneCommand, ProvenanceNamesTheCheckedOutCommit) {
+  const std::string git = std::string("git -C '") + CRUSHBOX_SOURCE_DIR + "' rev-parse --short=12 HEAD 2>/dev/null";
+  std::string head;
+  if (FILE* p = popen(git.c_str(), "r")) {
+    char buf[64] = {};
+    if (fgets(buf, sizeof buf, p)) head = buf;
+    pclose(p);
+  }
+  while (!head.empty() && (head.back() == '\n' || head.back() == '\r')) head.pop_back();
+  if (head.size() != 12) GTEST_SKIP() << "not a git checkout";
+  TempDir dir;
+  const std::string out = dir / "two.h5";
+  ASSERT_EQ(run_crushbox("scene '" + example("two_spheres.yaml") + "' -o '" + out + "' --threads 1", dir / "log"), 0)
+      << read_bytes(dir / "log");
+  const std::string recorded = h5::File::open(out).root().attr_string("crushbox_git_commit");
+  // "-dirty" is allowed: the engine sources may be edited while the tests run.
+  EXPECT_TRUE(recorded == head || recorded == head + "-dirty") << recorded << " vs HEAD " << head;
+}
+
 TEST(SceneCommand, BadSceneExitsTwoAndWritesNothing) {
   TempDir dir;
   write_text(dir / "bad.yaml", kMinimal + "contact: {kn: -1}\n");

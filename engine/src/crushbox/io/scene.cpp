@@ -1,4 +1,5 @@
 #include "crushbox/io/scene.hpp"
+#include "crushbox/io/build_info.hpp"
 #include "crushbox/io/yaml_checked.hpp"
 
 #include <yaml-cpp/yaml.h>
@@ -404,7 +405,7 @@ void write_scene_header(h5::Group& root, const Scene& scene) {
   root.set_attr("format", "crushbox.scene");
   root.set_attr("format_version", 1);
   root.set_attr("crushbox_version", CRUSHBOX_VERSION);
-  root.set_attr("crushbox_git_commit", CRUSHBOX_GIT_COMMIT);
+  root.set_attr("crushbox_git_commit", git_commit());
   root.set_attr("units", "SI: m, kg, s, N, N*m, Pa");
   root.set_attr("scene", scene.resolved.dump());
 

@@ -39,9 +39,11 @@ class Progress {
   void update(const Apparatus& a, double fraction, const std::string& extra, bool force = false) {
     const auto now = Clock::now();
     const std::int64_t step = a.sim.step_count();
-    if (!started_) { t0_ = last_ = now; step0_ = last_step_ = step; started_ = true; }
-    const double dt_wall = std::chrono::duration<double>(now - last_).count();
     fraction = std::clamp(fraction, 0.0, 1.0);
+    // The time left is extrapolated from this process's progress only: a resumed run
+    // starts at fraction frac0_ > 0, not at 0.
+    if (!started_) { t0_ = last_ = now; last_step_ = step; frac0_ = fraction; started_ = true; }
+    const double dt_wall = std::chrono::duration<double>(now - last_).count();
     const bool due = tty_ ? dt_wall >= 0.5 : fraction * 100.0 >= next_percent_;
     if (!due && !force) return;
     if (dt_wall > 0) rate_ = static_cast<double>(step - last_step_) / dt_wall;
@@ -67,11 +69,6 @@ class Progress {
     }
     std::fflush(stderr);
   }
-  void restart_stage(double fraction) {
-    next_percent_ = 0.0;
-    frac0_ = fraction;
-    started_ = false;
-  }
   void end() {
     if (tty_) std::fprintf(stderr, "\n");
   }
@@ -81,7 +78,7 @@ class Progress {
   double every_, next_percent_ = 0.0, rate_ = 0.0, frac0_ = 0.0;
   bool started_ = false;
   Clock::time_point t0_, last_;
-  std::int64_t step0_ = 0, last_step_ = 0;
+  std::int64_t last_step_ = 0;
 };
 
 void save_state_file(const std::string& path, const Apparatus& a, const json& config,

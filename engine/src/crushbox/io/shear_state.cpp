@@ -1,4 +1,5 @@
 #include "crushbox/io/shear_state.hpp"
+#include "crushbox/io/build_info.hpp"
 
 #include <ctime>
 #include <sstream>
@@ -29,7 +30,7 @@ void write_header(h5::Group& root, const char* format, const json& config) {
   root.set_attr("format", format);
   root.set_attr("format_version", std::int64_t{1});
   root.set_attr("crushbox_version", CRUSHBOX_VERSION);
-  root.set_attr("crushbox_git_commit", CRUSHBOX_GIT_COMMIT);
+  root.set_attr("crushbox_git_commit", git_commit());
   root.set_attr("units", "SI: m, kg, s, N, N*m, Pa (config: units in the key names)");
   root.set_attr("config", config.dump());
   root.set_attr("seed", static_cast<std::int64_t>(config.value("seed", std::uint64_t{1})));
@@ -554,7 +555,7 @@ void write_provenance(h5::Group& root, const ShearProvenance& p, const std::stri
   g.set_attr("end_utc", end_utc);
   g.set_attr("threads", std::int64_t{p.threads});
   g.set_attr("crushbox_version", CRUSHBOX_VERSION);
-  g.set_attr("crushbox_git_commit", CRUSHBOX_GIT_COMMIT);
+  g.set_attr("crushbox_git_commit", git_commit());
   if (root.has_attr("config")) g.set_attr("config", root.attr_string("config"));
   if (root.has_attr("seed")) g.set_attr("seed", root.attr_int64("seed"));
 }
