@@ -129,8 +129,10 @@ def order_violations(items: list[tuple[float, float | None, str]], increasing: b
                      atol: float = 0.0, rtol: float = 0.0) -> list[str]:
     """Pairwise check that value follows key: for every pair with key_i < key_j the value
     must not go against the trend by more than atol + rtol·max(|v_i|, |v_j|). A value of
-    None stands for +inf (e.g. "never happened"). Returns the violations as text."""
-    out = []
+    None stands for +inf (e.g. "never happened"). A claimed trend must also be seen: if no
+    pair moves the claimed way by more than that tolerance (every value tied, e.g. every
+    crushing onset at the first step), that is a violation too. Returns the violations as text."""
+    out, follows, compared = [], False, 0
     for (ki, vi, li), (kj, vj, lj) in itertools.permutations(items, 2):
         if not ki < kj:
             continue
@@ -138,10 +140,15 @@ def order_violations(items: list[tuple[float, float | None, str]], increasing: b
         b = math.inf if vj is None else vj
         if math.isinf(a) and math.isinf(b):
             continue
+        compared += 1
         tol = atol + rtol * max(abs(a), abs(b)) if not (math.isinf(a) or math.isinf(b)) else atol
         bad = (b < a - tol) if increasing else (b > a + tol)
+        follows = follows or ((b > a + tol) if increasing else (b < a - tol))
         if bad:
             out.append(f"{li} → {lj}: {_fmt(vi)} → {_fmt(vj)}")
+    if compared and not out and not follows:
+        vals = ", ".join(f"{l} {_fmt(v)}" for _, v, l in sorted(items, key=lambda t: t[0]))
+        out.append(f"no trend, every value within the tolerance of the others ({vals})")
     return out
 
 

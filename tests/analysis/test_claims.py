@@ -110,6 +110,14 @@ def m_c8(runs):
     find(runs, "q3.75", 300.0).s["crushing"]["onset_displacement_m"] = 5e-3
 
 
+def m_c8_tied(runs):
+    # every onset at the first step (particles above their strength when shear starts):
+    # no pair goes against the claim, but no earlier onset at higher stress is seen either
+    for r in runs:
+        if r.breakable:
+            r.s["crushing"]["onset_displacement_m"] = 0.0
+
+
 def m_c9_linear(runs):
     find(runs, "unbreakable", 200.0).s["peak"]["tau_Pa"] *= 1.1
 
@@ -168,7 +176,7 @@ MUTATIONS = [
     ("C4", "more secondary crushing at higher stress", m_c4_more),
     ("C5", "coincide early", m_c5_early), ("C5", "weaker separate earlier", m_c5_order),
     ("C5", "separate where crushing starts", m_c5_where),
-    ("C6", None, m_c6), ("C7", None, m_c7), ("C8", None, m_c8),
+    ("C6", None, m_c6), ("C7", None, m_c7), ("C8", None, m_c8), ("C8", "onset earlier at higher stress", m_c8_tied),
     ("C9", "unbreakable linear", m_c9_linear), ("C9", "more nonlinear for smaller q0", m_c9_order),
     ("C10", "all contract", m_c10_contract), ("C10", "more for smaller q0", m_c10_q0),
     ("C11", "similar at the strongest", m_c11_similar), ("C11", "spread at the weakest", m_c11_spread),
@@ -282,6 +290,11 @@ def test_order_violations_pairs_and_tolerances():
     assert len(order_violations(items, False, 0, 0.0)) == 2      # a→c and b→c rise
     assert order_violations([(1, 1.0, "a"), (2, None, "b")], True) == []   # None = +inf
     assert len(order_violations([(1, 1.0, "a"), (2, None, "b")], False)) == 1
+    # a claimed trend must be seen: values tied within the tolerance are a violation
+    tied = [(1, 10.0, "a"), (2, 10.1, "b"), (3, 10.0, "c")]
+    assert order_violations(tied, True, 0, 0.02)[0].startswith("no trend")
+    assert order_violations(tied, False, 0, 0.02)[0].startswith("no trend")
+    assert order_violations([(1, None, "a"), (2, None, "b")], True) == []   # nothing comparable
 
 
 # -------------------------------------------------------------------------------- CLI
