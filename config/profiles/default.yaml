@@ -12,8 +12,8 @@
 #     ~8x per mm (19x the originals by 2.4 mm in this box); with 3.2 mm it stops at 4x
 #     (measured: q0 = 3.0 MPa, 300 kPa, 99.4 % of the originals crushed by 3 mm, 4,535
 #     particles, 8 min);
-#   - shear velocity 250 mm/s instead of 50 (inertial number about 3e-3 instead of
-#     <= 6e-4): NOT quasi-static; the captions and the index give each run's velocity and
+#   - shear velocity 250 mm/s instead of 25 (inertial number about 3e-3 instead of
+#     <= 3e-4): NOT quasi-static; the captions and the index give each run's velocity and
 #     inertial number; children grow over 40,000 steps (3 ms, 0.75 mm of shear);
 #   - consolidation to an unbalanced-force ratio of 1e-2 instead of 1e-5, after a 4x faster
 #     frictionless compaction;
@@ -25,7 +25,7 @@ profile: default
 description: >-
   Default profile: the paper's matrix (6 groups x 4 axial stresses) on a 60 x 60 x 38 mm box
   (1,139 spheres of 5 mm; the paper's is 88 x 88 x 56 mm, 3,611 spheres) sheared 12 mm
-  (20 % of the width) at 250 mm/s, 5x the paper profile's 50 mm/s (inertial number about
+  (20 % of the width) at 250 mm/s, 10x the paper profile's 25 mm/s (inertial number about
   3e-3; not quasi-static: the measured shear stress is rate dependent at this velocity, see
   docs/shear.md "Damping while shearing"), from specimens consolidated to UFR 1e-2 (paper:
   1e-5). Only the original spheres crush (d_lim 3.2 mm; paper: 1 mm, which lets the
@@ -39,8 +39,7 @@ main:
     compression: {platen_velocity_mm_s: 2000}
     consolidation: {ufr_target: 1.0e-2}
     servo: {max_velocity_mm_s: 2000}
-    # local damping 0.7 while shearing, as measured here (the paper profile's 0.1 is
-    # untested at 250 mm/s)
+    # local damping 0.7 while shearing, as the paper profile
     shear: {velocity_mm_s: 250, displacement_mm: 12, local_damping: 0.7}
     output: {series_every_mm: 0.05, snapshots_mm: [0, 6, 12]}
 

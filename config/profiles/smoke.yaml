@@ -15,7 +15,7 @@ main:
     compression: {platen_velocity_mm_s: 1000}   # 2000 mm/s blows up this small box
     consolidation: {ufr_target: 1.0e-4}
     servo: {max_velocity_mm_s: 2000}
-    shear: {velocity_mm_s: 1000, displacement_mm: 2.0, local_damping: 0.7}   # measured settings; paper: 0.1
+    shear: {velocity_mm_s: 1000, displacement_mm: 2.0, local_damping: 0.7}   # measured settings
     output: {series_every_mm: 0.02, snapshots_mm: [0, 1.0, 2.0]}
     run: {rebuild_every_steps: 2000}
 
@@ -37,8 +37,8 @@ validation:
     output: {series_every_mm: 0.05, snapshots_mm: [0, 2.5, 5.0]}
     run: {rebuild_every_steps: 2000}
 
-# The children's growth spans the paper profile's 0.375 mm of shear at this velocity
-# (1000 mm/s): 100,000 steps x 50/1000. Unscaled, the growth would outlast the test and the
+# The children's growth spans 0.375 mm of shear at this velocity (1000 mm/s), as the
+# paper profile's 100,000 steps do at 50 mm/s: 100,000 x 50/1000. Unscaled, the growth would outlast the test and the
 # breakable specimens would lose most of their solid volume while children grow.
 crushing: {growth_steps: 5000}
 

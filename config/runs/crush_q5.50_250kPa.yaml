@@ -8,6 +8,3 @@ axial_stress_kPa: 250
 crushing:
   unbreakable: false
   q0_MPa: 5.50
-# Local damping 0.1 while shearing, as the paper profile (config/config.yaml): at the
-# engine default 0.7 the damping makes tau/sigma rate dependent (docs/shear.md).
-shear: {local_damping: 0.1}

@@ -4,6 +4,3 @@
 description: paper direct shear test, unbreakable, 200 kPa
 seed: 1
 axial_stress_kPa: 200
-# Local damping 0.1 while shearing, as the paper profile (config/config.yaml): at the
-# engine default 0.7 the damping makes tau/sigma rate dependent (docs/shear.md).
-shear: {local_damping: 0.1}

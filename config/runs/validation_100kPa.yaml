@@ -21,7 +21,6 @@ specimen:
     - {size_mm: 10,   percent_passing: 0}
 shear:
   displacement_mm: 50
-  local_damping: 0.1      # as the paper profile (docs/shear.md, "Damping while shearing")
 output:
   series_every_mm: 0.25
   snapshots_mm: [0, 25, 50]

@@ -27,7 +27,7 @@ set-resources:
   - prepare:mem_mb=1000
   - prepare:runtime=240            # paper: ~35 min measured; x6 margin for slower nodes
   - shear:mem_mb=2000
-  - shear:runtime=2880             # paper: 35 min unbreakable at 50 mm/s; 0.5x rate, crushing and the scaling-off run (time step of the smallest fragment) many times that; a killed run resumes from its checkpoint
+  - shear:runtime=2880             # paper: 70 min unbreakable at 25 mm/s; 0.5x rate, crushing and the scaling-off run (time step of the smallest fragment) many times that; a killed run resumes from its checkpoint
   - prepare_validation:mem_mb=2000
   - prepare_validation:runtime=1440
   - shear_validation:mem_mb=4000
