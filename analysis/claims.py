@@ -720,9 +720,26 @@ def check(runs: list[RunData], cfg: dict) -> dict:
                 "spread": {p: {"min": min(x), "max": max(x), "n": len(x)}
                            for p, x in spread.items() if len(x) > 1 and max(x) > min(x)}}
         out.append(entry)
+    failed = run_check_failures(runs, cfg)
+    for entry in out:
+        entry["runs_failing_checks"] = sorted(set(entry["runs"]) & set(failed))
     counts = {v: sum(1 for e in out if e["verdict"] == v) for v in VERDICTS}
     return {"claims": out, "counts": counts, "tension": tension(vs["main"], cfg),
-            "variants": list(vs)}
+            "variants": list(vs), "run_checks": {"failed": failed, **cfg.get("run_checks", {})}}
+
+
+def run_check_failures(runs: list[RunData], cfg: dict) -> dict[str, str]:
+    """Runs that did not test what they claim to (config/claims.yaml `run_checks`): the
+    servo's mean relative deviation from the axial stress above the bound. name → why."""
+    limit = cfg.get("run_checks", {}).get("servo_mean_abs_deviation_max")
+    out = {}
+    if limit is None:
+        return out
+    for r in runs:
+        dev = (r.s.get("servo") or {}).get("mean_abs_deviation")
+        if dev is not None and dev > limit:
+            out[r.name] = f"servo mean deviation {dev:.1%} of the axial stress (> {limit:.0%})"
+    return out
 
 
 # -------------------------------------------------------------------------------- I/O
@@ -760,9 +777,14 @@ def render_md(report: dict, profile: str, commit: str) -> str:
          + ". Definitions and thresholds: docs/claims.md, config/claims.yaml.", ""]
     if report.get("problems"):
         L += ["**Inputs missing:** " + "; ".join(report["problems"]), ""]
+    failed = report.get("run_checks", {}).get("failed", {})
+    if failed:
+        L += ["**Runs that failed the run checks** (config/claims.yaml `run_checks`; verdicts "
+              "that use them are marked †): " + "; ".join(f"{n}: {w}" for n, w in failed.items()), ""]
     L += ["| claim | verdict | measured | figure |", "|---|---|---|---|"]
     for e in report["claims"]:
         flip = " (flips between seeds)" if e.get("seed_scatter", {}).get("flips") else ""
+        flip += " †" if e.get("runs_failing_checks") else ""
         reason = e["reason"].replace("|", "/").replace("\n", " ")
         L.append(f"| {e['id']}: {e['claim']} | **{e['verdict']}**{flip} | {reason} | "
                  + ", ".join(e["figures"]) + " |")
@@ -773,6 +795,8 @@ def render_md(report: dict, profile: str, commit: str) -> str:
             L.append(f"- {p['name']}: **{p['verdict']}** — {p['detail']}")
         if not e["parts"]:
             L.append(f"- {e['reason']}")
+        if e.get("runs_failing_checks"):
+            L.append("- † uses runs that failed the run checks: " + ", ".join(e["runs_failing_checks"]))
         sc = e.get("seed_scatter")
         if sc:
             L.append(f"- seeds: " + ", ".join(f"{k} {v}" for k, v in sc["verdicts"].items())

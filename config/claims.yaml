@@ -39,6 +39,14 @@ tolerances:
   # thousand contacts (≈ sqrt(2/C) for C ≈ 5000).
   anisotropy_abs: 0.02
 
+run_checks:
+  # A run whose servo did not hold the axial stress did not test the stated stress. Issue 3
+  # aims at a mean |sigma - sigma_target| / sigma_target under 1 %; 5 % is five times that
+  # aim, a gross failure (a breakable run at local damping 0.1 reached 50 %). Runs above it
+  # are listed in claims.md and every verdict that used them is marked; verdicts are not
+  # changed, so that nothing is hidden.
+  servo_mean_abs_deviation_max: 0.05
+
 C3:
   # "q0 larger than 4.5 MPa": the groups above 4.5 MPa.
   groups: [q5.00, q5.50]

@@ -283,6 +283,22 @@ def test_tension_numbers():
     assert t["measured"] == pytest.approx(0.93 * 0.08) and t["below_bound"]
 
 
+def test_runs_whose_servo_lost_the_stress_are_listed_and_their_verdicts_marked():
+    runs = world()
+    bad = find(runs, "q5.50", 250.0)
+    bad.s["servo"] = {"mean_abs_deviation": 0.505}           # the alpha = 0.1 breakable run
+    find(runs, "q5.50", 200.0).s["servo"] = {"mean_abs_deviation": 0.014}   # a normal run
+    rep = check(runs, CFG)
+    assert set(rep["run_checks"]["failed"]) == {bad.name}
+    by_id = {e["id"]: e for e in rep["claims"]}
+    assert by_id["C3"]["runs_failing_checks"] == [bad.name]  # C3 reads every q5.50 run
+    assert all(e["runs_failing_checks"] in ([], [bad.name]) for e in rep["claims"])
+    before = verdicts(world())
+    assert {k: e["verdict"] for k, e in by_id.items()} == {k: e["verdict"] for k, e in before.items()}
+    md = claims.render_md(rep, "synthetic", "abc")
+    assert "Runs that failed the run checks" in md and "50.5%" in md and "†" in md
+
+
 def test_order_violations_pairs_and_tolerances():
     items = [(1, 10.0, "a"), (2, 9.9, "b"), (3, 12.0, "c")]
     assert order_violations(items, True, 0, 0.02) == []          # 1 % dip tolerated

@@ -67,3 +67,13 @@ def test_index_page(tmp_path):
     assert "<code>abc</code>" in h and "profile" in h and ">1, 2<" in h
     assert '<tr class="fail">' in h and "fail 1" in h
     assert "http" not in h.replace('lang="en"', "")        # nothing from the network
+
+
+def test_index_counts_one_verdict_per_claim_not_its_parts(tmp_path):
+    p = tmp_path / "claims.json"
+    p.write_text(json.dumps({"claims": [
+        {"id": "C1", "verdict": "fail", "parts": [{"verdict": "pass"}, {"verdict": "fail"}]},
+        {"id": "C2", "verdict": "pass", "parts": [{"verdict": "pass"}]},
+        {"id": "C3", "verdict": "not evaluable", "parts": []}]}))
+    assert make_index.verdict_counts(str(p)) == {"fail": 1, "pass": 1, "not evaluable": 1}
+    assert make_index.verdict_counts(str(tmp_path / "missing.json")) == {}

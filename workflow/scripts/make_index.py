@@ -147,27 +147,20 @@ def _verdict_class(row: list[str]) -> str:
 
 
 def verdict_counts(claims_json: str) -> dict[str, int]:
-    """Count verdicts in claims.json, whatever its nesting: every 'verdict' string."""
+    """Verdicts of the claims in claims.json (analysis/claims.py): one per claim, not the
+    verdicts of their parts (counting every 'verdict' string had the page say 12 pass where
+    claims.md said 3)."""
     try:
         with open(claims_json, encoding="utf-8") as f:
             data = json.load(f)
     except (OSError, ValueError):
         return {}
     counts: dict[str, int] = {}
-
-    def walk(x):
-        if isinstance(x, dict):
-            v = x.get("verdict")
-            if isinstance(v, str):
-                counts[v] = counts.get(v, 0) + 1
-            for y in x.values():
-                if isinstance(y, (dict, list)):
-                    walk(y)
-        elif isinstance(x, list):
-            for y in x:
-                walk(y)
-
-    walk(data)
+    claims = data.get("claims") if isinstance(data, dict) else None
+    for e in claims if isinstance(claims, list) else []:
+        v = e.get("verdict") if isinstance(e, dict) else None
+        if isinstance(v, str):
+            counts[v] = counts.get(v, 0) + 1
     return counts
 
 
