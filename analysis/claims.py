@@ -387,8 +387,16 @@ def c7(rs: RunSet, cfg: dict) -> Verdict:
     for r in runs:
         up = r.s["peak"]["displacement_m"]
         nums[r.key] = {"onset_mm": r.onset * 1e3, "peak_mm": up * 1e3, "gap_mm": (r.onset - up) * 1e3}
+        # Context, not the verdict: how many crushes came at the first step of shear
+        # (already above their strength) and when the next one came.
+        first = r.s["crushing"].get("first_step_events")
+        later = r.s["crushing"].get("later_onset_displacement_m")
+        if first is not None:
+            nums[r.key].update(first_step_events=first, later_onset_mm=_mm(later))
         if abs(r.onset - up) > close * r.total_displacement:
-            viol.append(f"{r.name}: onset {r.onset * 1e3:.2f} mm, peak {up * 1e3:.2f} mm")
+            ctx = (f" ({first} at the first step, the next at {_fmt(_mm(later))} mm)"
+                   if first and r.onset == 0 else "")
+            viol.append(f"{r.name}: onset {r.onset * 1e3:.2f} mm{ctx}, peak {up * 1e3:.2f} mm")
     p = part_from("onset close to peak", viol, f"every onset within {close:.0%} of the displacement of its peak")
     return Verdict("C7", p.verdict, "", {"runs": nums}, [p], [r.name for r in runs])
 

@@ -141,6 +141,21 @@ def crushing_onset(event_u: np.ndarray, min_events: int = 1) -> float | None:
     return float(np.sort(event_u)[min_events - 1])
 
 
+def first_step_crushes(event_step: np.ndarray, first_shear_step: int) -> int:
+    """Crush events [-] at the first step of shear (step <= first_shear_step): particles
+    already above their strength when crushing turns on after an unbreakable consolidation.
+    They pin the crushing onset at 0 mm whatever the shear does afterwards."""
+    return int(np.count_nonzero(np.asarray(event_step) <= first_shear_step))
+
+
+def later_crushing_onset(event_u: np.ndarray, event_step: np.ndarray, first_shear_step: int,
+                         min_events: int = 1) -> float | None:
+    """crushing_onset [m] of the events after the first step of shear (context for the
+    onset claims; the claims themselves use crushing_onset)."""
+    later = np.asarray(event_step) > first_shear_step
+    return crushing_onset(np.asarray(event_u, dtype=float)[later], min_events)
+
+
 def crushed_fraction(event_generation: np.ndarray, original_count: int) -> float:
     """Fraction [-] of the original particles crushed (at least once): crush events whose
     parent is of generation 0, over the original count (each original crushes at most once,

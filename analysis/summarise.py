@@ -103,6 +103,8 @@ def summarise(r: ShearResult, params: dict) -> dict:
     tau_peak, u_peak = metrics.peak(u, tau, window)
     tau_res = metrics.residual(u, tau, params["residual_fraction"])
     ev = r.crush_events
+    # The first series row is written after the first step of shear.
+    first_step = int(np.asarray(s["step"])[0]) if "step" in s else -1
     n0 = r.original_count
     crush_cum = np.asarray(s.get("crush_events", np.zeros((len(u), 4))), dtype=np.int64).reshape(len(u), -1)
     final_d = 2 * np.asarray(r.final.particles["r"], dtype=float)
@@ -131,6 +133,9 @@ def summarise(r: ShearResult, params: dict) -> dict:
             "events_by_generation": metrics.counts_by_generation(ev["generation"], 4),
             "onset_displacement_m": _f(metrics.crushing_onset(ev["shear_displacement"],
                                                               params["onset_events"])),
+            "first_step_events": metrics.first_step_crushes(ev["step"], first_step),
+            "later_onset_displacement_m": _f(metrics.later_crushing_onset(
+                ev["shear_displacement"], ev["step"], first_step, params["onset_events"])),
             "crushed_fraction": metrics.crushed_fraction(ev["generation"], n0),
             "crushed_twice_fraction": metrics.crushed_twice_fraction(
                 ev["parent_id"], ev["child_ids"], ev["generation"], n0),

@@ -180,3 +180,13 @@ def test_children_can_crush():
     assert m.children_can_crush(d, 3.14e-3) is True
     assert m.children_can_crush(d, None) is None
     assert m.children_can_crush(np.array([]), 1e-3) is None
+
+
+def test_first_step_crushes_and_the_onset_after_them():
+    step = np.array([100, 100, 100, 101, 250])     # three at the first step of shear (100)
+    u = np.array([0.0, 0.0, 0.0, 1e-7, 2e-3])
+    assert m.first_step_crushes(step, 100) == 3
+    assert m.later_crushing_onset(u, step, 100) == 1e-7
+    assert m.later_crushing_onset(u, step, 100, min_events=2) == 2e-3
+    assert m.first_step_crushes(step, 99) == 0
+    assert m.later_crushing_onset(u[:3], step[:3], 100) is None
