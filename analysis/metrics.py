@@ -131,6 +131,44 @@ def height_change_stats(dh: np.ndarray) -> dict:
     return {"final_m": float(dh[-1]), "min_m": float(dh.min()), "max_m": float(dh.max())}
 
 
+# --------------------------------------------------------------------------- specimen
+def sphere_slab_volume(zc: np.ndarray, r: np.ndarray, za: float, zb: float) -> np.ndarray:
+    """Volume [m³] of each sphere (centre height zc, radius r) between the planes z = za and
+    z = zb: the difference of two spherical-segment volumes, π·(r²t − t³/3) at t = plane − zc."""
+    zc, r = np.asarray(zc, dtype=float), np.asarray(r, dtype=float)
+    a = np.clip(za - zc, -r, r)
+    b = np.clip(zb - zc, -r, r)
+    return np.pi * ((r ** 2 * b - b ** 3 / 3) - (r ** 2 * a - a ** 3 / 3))
+
+
+def porosity_profile(x: np.ndarray, r: np.ndarray, box_width: float, layer: float,
+                     margin: float) -> dict:
+    """Porosity of horizontal layers of the specimen's interior, to see whether it is uniform.
+
+    The column runs from the bottom plate (z = 0) to the top of the highest particle and is cut
+    into equal layers about `layer` [m] thick; laterally it keeps the particles whose centres lie
+    at least `margin` [m] inside the side walls (|x|, |y| ≤ W/2 − margin; the box at rest, u = 0),
+    away from the walls' own ordering. Each layer's solid volume is exact for the spheres it
+    keeps (sphere_slab_volume); spheres straddling the lateral window count wholly in or out,
+    which is unbiased for a homogeneous packing. Returns the layers' mid heights [m], porosities
+    [-], and the range (max − min) over the interior layers, i.e. without the layer on the
+    bottom plate and the one under the platen, whose wall ordering makes them looser."""
+    x, r = np.asarray(x, dtype=float), np.asarray(r, dtype=float)
+    top = float(np.max(x[:, 2] + r))
+    n = max(1, int(round(top / layer)))
+    edges = np.linspace(0.0, top, n + 1)
+    half = box_width / 2 - margin
+    if half <= 0:
+        raise ValueError(f"porosity_profile: margin {margin} m leaves no interior in a {box_width} m box")
+    keep = (np.abs(x[:, 0]) <= half) & (np.abs(x[:, 1]) <= half)
+    area = (2 * half) ** 2
+    por = [1.0 - float(np.sum(sphere_slab_volume(x[keep, 2], r[keep], za, zb))) / (area * (zb - za))
+           for za, zb in zip(edges[:-1], edges[1:])]
+    inner = por[1:-1] if len(por) > 2 else por
+    return {"mid_height_m": (0.5 * (edges[:-1] + edges[1:])).tolist(), "porosity": por,
+            "interior_range": float(max(inner) - min(inner))}
+
+
 # --------------------------------------------------------------------------- crushing
 def crushing_onset(event_u: np.ndarray, min_events: int = 1) -> float | None:
     """Shear displacement [m] at which the `min_events`-th crush event happened (events in

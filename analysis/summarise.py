@@ -87,6 +87,19 @@ def _engine_balances(c: dict) -> dict | None:
     return out
 
 
+def _specimen(initial: dict | None, box_width: float, params: dict) -> dict | None:
+    """Porosity profile of the specimen at the start of shear (is it uniform in height?).
+    Layer thickness and lateral margin scale with the largest particle (config/claims.yaml)."""
+    if initial is None or len(initial["r"]) == 0:
+        return None
+    x, r = np.asarray(initial["x"], dtype=float), np.asarray(initial["r"], dtype=float)
+    d_max = 2 * float(r.max())
+    p = metrics.porosity_profile(x, r, box_width, params["porosity_layer_diameters"] * d_max,
+                                 params["porosity_margin_diameters"] * d_max)
+    return {"layer_mid_height_m": p["mid_height_m"], "layer_porosity": p["porosity"],
+            "interior_porosity_range": _f(p["interior_range"])}
+
+
 def summarise(r: ShearResult, params: dict) -> dict:
     """The summary dict of one result (see the module docstring for units)."""
     s = r.series
@@ -150,6 +163,7 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "size_classes": {"diameters_mm": [d * 1e3 for d in metrics.GENERATION_DIAMETERS],
                          "lower_edges_mm": (metrics.size_class_edges() * 1e3).tolist(),
                          "counts": metrics.size_class_counts(final_d)},
+        "specimen": _specimen(initial, r.box_width, params),
         "snapshots": [snapshot_fabric(sn, r.box_width) for sn in r.snapshots],
         "crush_spatial": metrics.crush_spatial_distribution(
             ev["position"], ev["shear_displacement"], r.box_width, r.box_height / 2, u,

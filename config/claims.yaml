@@ -20,6 +20,12 @@ analysis:
   # centre within one original particle radius (2.5 mm) of the box diagonal / shear plane.
   diagonal_band_mm: 2.5
   shear_band_mm: 2.5
+  # Porosity profile of the consolidated specimen (summaries' "specimen"): horizontal layers
+  # 1.4 largest-particle diameters thick (7 mm in the paper's box: 8 layers over 56 mm, thick
+  # enough to average out the layering of spheres), in the interior 2 diameters from the side
+  # walls, where the walls' own ordering has faded. Reported, not a verdict.
+  porosity_layer_diameters: 1.4
+  porosity_margin_diameters: 2.0
 
 tolerances:
   # Ordering claims ("X falls as q0 rises") allow a step against the trend of at most 2 % of

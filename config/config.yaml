@@ -62,6 +62,11 @@ validation:                    # SPEC §1 large direct shear test on granite (co
         - {size_mm: 16,   percent_passing: 25}
         - {size_mm: 12.5, percent_passing: 12}
         - {size_mm: 10,   percent_passing: 0}
+    # Frictionless compaction, as before 2026-12-13: the engine's calibrated 0.25 is for the
+    # paper's equal spheres; this gradation packs denser, reaches H unjammed at 0.25 and then
+    # creeps under the servo (UFR 3e-2 after 0.5 M steps, measured on the default box). Its own
+    # calibration is still to be done (docs/shear_results.md, "The specimen was graded").
+    compression: {friction: 0.0}
     shear: {velocity_mm_s: 25, displacement_mm: 50, local_damping: 0.7}  # as main (unmeasured for this box)
     output: {series_every_mm: 0.25, snapshots_mm: [0, 25, 50]}
 

@@ -36,9 +36,13 @@ description: >-
 main:
   run:
     box: {width_mm: 60, height_mm: 38}
-    compression: {platen_velocity_mm_s: 2000}
+    # The paper's 500 mm/s compaction and a servo cap of twice the shear velocity: with the
+    # calibrated compaction friction (0.25) the packing of this box jams just above H, and at
+    # 2000 mm/s (compaction and servo) the servo then chattered between 0 and 1.5 MPa without
+    # converging (measured 2026-12-13).
+    compression: {platen_velocity_mm_s: 500}
     consolidation: {ufr_target: 1.0e-2}
-    servo: {max_velocity_mm_s: 2000}
+    servo: {max_velocity_mm_s: 500}
     # local damping 0.7 while shearing, as the paper profile
     shear: {velocity_mm_s: 250, displacement_mm: 12, local_damping: 0.7}
     output: {series_every_mm: 0.05, snapshots_mm: [0, 6, 12]}

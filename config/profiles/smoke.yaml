@@ -12,7 +12,9 @@ description: >-
 main:
   run:
     box: {width_mm: 36, height_mm: 24}
-    compression: {platen_velocity_mm_s: 1000}   # 2000 mm/s blows up this small box
+    # 2000 mm/s blows up this small box. Frictionless compaction: with the calibrated 0.25 the
+    # packing of this 7-diameter box jams at 29 mm, far above its 24 mm (porosity 0.52).
+    compression: {platen_velocity_mm_s: 1000, friction: 0.0}
     consolidation: {ufr_target: 1.0e-4}
     servo: {max_velocity_mm_s: 2000}
     shear: {velocity_mm_s: 1000, displacement_mm: 2.0, local_damping: 0.7}   # measured settings

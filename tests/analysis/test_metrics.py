@@ -190,3 +190,43 @@ def test_first_step_crushes_and_the_onset_after_them():
     assert m.later_crushing_onset(u, step, 100, min_events=2) == 2e-3
     assert m.first_step_crushes(step, 99) == 0
     assert m.later_crushing_onset(u[:3], step[:3], 100) is None
+
+
+def test_sphere_slab_volume_sums_to_the_sphere():
+    r = np.array([2.5e-3, 1.0e-3])
+    zc = np.array([3.0e-3, 0.4e-3])
+    edges = np.linspace(-5e-3, 10e-3, 7)
+    total = sum(m.sphere_slab_volume(zc, r, a, b) for a, b in zip(edges[:-1], edges[1:]))
+    assert total == pytest.approx(4 / 3 * math.pi * r ** 3, rel=1e-12)
+    # a hemisphere above its centre plane
+    assert m.sphere_slab_volume(zc[:1], r[:1], 3.0e-3, 9e-3)[0] == pytest.approx(2 / 3 * math.pi * r[0] ** 3)
+
+
+def _cubic_lattice(a, nx, z0, nz):
+    """Simple cubic lattice of touching spheres (diameter a), nx × nx columns centred on the axis."""
+    c = (np.arange(nx) - (nx - 1) / 2) * a
+    z = z0 + (np.arange(nz) + 0.5) * a
+    X, Y, Z = np.meshgrid(c, c, z, indexing="ij")
+    return np.column_stack([X.ravel(), Y.ravel(), Z.ravel()])
+
+
+def test_porosity_profile_of_a_lattice_and_of_a_stratified_stack():
+    a = 5e-3
+    x = _cubic_lattice(a, 12, 0.0, 8)                      # 60 × 60 × 40 mm, porosity 1 − π/6
+    r = np.full(len(x), a / 2)
+    p = m.porosity_profile(x, r, box_width=60e-3, layer=10e-3, margin=10e-3)
+    assert len(p["porosity"]) == 4
+    assert np.allclose(p["porosity"], 1 - math.pi / 6, atol=1e-12)
+    assert p["interior_range"] == pytest.approx(0.0, abs=1e-12)
+    # The two middle layers with spheres of 0.8 a at the same centres: porosity 1 − π·0.8³/6.
+    r2 = np.where((x[:, 2] > 10e-3) & (x[:, 2] < 30e-3), 0.4 * a, a / 2)
+    p2 = m.porosity_profile(x, r2, box_width=60e-3, layer=10e-3, margin=10e-3)
+    assert np.allclose(p2["mid_height_m"], [5e-3, 15e-3, 25e-3, 35e-3])
+    loose = 1 - math.pi * 0.8 ** 3 / 6
+    assert np.allclose(p2["porosity"], [1 - math.pi / 6, loose, loose, 1 - math.pi / 6], atol=1e-12)
+    assert p2["interior_range"] == pytest.approx(0.0, abs=1e-12)   # the wall layers are left out
+    r3 = np.where((x[:, 2] > 10e-3) & (x[:, 2] < 20e-3), 0.4 * a, a / 2)
+    p3 = m.porosity_profile(x, r3, box_width=60e-3, layer=10e-3, margin=10e-3)
+    assert p3["interior_range"] == pytest.approx(loose - (1 - math.pi / 6), abs=1e-12)
+    with pytest.raises(ValueError, match="margin"):
+        m.porosity_profile(x, r, box_width=20e-3, layer=10e-3, margin=10e-3)

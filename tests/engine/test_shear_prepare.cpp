@@ -27,6 +27,14 @@ TEST(ShearPrepare, ConsolidationReachesTargetStressAndRatio) {
   EXPECT_NEAR(sigma, 150e3, 0.005 * 150e3);
   EXPECT_GT(c.attr_double("porosity"), 0.36);
   EXPECT_LT(c.attr_double("porosity"), 0.6);
+  // This half-scale box (5.6 diameters high) jams above H with the calibrated compaction
+  // friction: the jam guard (compression.jam_stress_factor) must end the compression inside
+  // the 5 mm ramp instead of squeezing the packing to H, and say so.
+  const double H = 28e-3, h_end = c.attr_double("compression_end_height");
+  EXPECT_GT(h_end, H);
+  EXPECT_LT(h_end, H + 5e-3);
+  EXPECT_GT(c.attr_double("porosity"), c.attr_double("target_porosity"));
+  EXPECT_NE(read_bytes(fixture("prepare.log")).find("jammed above the box height"), std::string::npos);
   // nobody escaped during preparation
   const auto out = f.root().group("prepare_series").read<std::int64_t>("outside").data;
   for (auto o : out) EXPECT_EQ(o, 0);

@@ -221,7 +221,8 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
 
   // compression
   const MapView cp(c, section(top, "compression"),
-                   {"platen_velocity_mm_s", "ramp_mm", "min_velocity_fraction", "friction", "rolling_friction"});
+                   {"platen_velocity_mm_s", "ramp_mm", "min_velocity_fraction", "friction", "rolling_friction",
+                    "jam_stress_factor"});
   cfg.compress_velocity = cp.number("platen_velocity_mm_s", 500.0) * 1e-3;
   check(c, cp, "platen_velocity_mm_s", cfg.compress_velocity > 0.0, "must be > 0 [mm/s]");
   cfg.compress_ramp = cp.number("ramp_mm", 5.0) * 1e-3;
@@ -229,10 +230,12 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
   cfg.compress_min_fraction = cp.number("min_velocity_fraction", 0.05);
   check(c, cp, "min_velocity_fraction", cfg.compress_min_fraction > 0.0 && cfg.compress_min_fraction <= 1.0,
         "must be in (0, 1]");
-  cfg.compress_friction = cp.number("friction", 0.0);
+  cfg.compress_friction = cp.number("friction", shear::ShearConfig{}.compress_friction);
   check(c, cp, "friction", cfg.compress_friction >= 0.0, "must be >= 0");
   cfg.compress_rolling_friction = cp.number("rolling_friction", 0.0);
   check(c, cp, "rolling_friction", cfg.compress_rolling_friction >= 0.0, "must be >= 0");
+  cfg.compress_jam_stress_factor = cp.number("jam_stress_factor", shear::ShearConfig{}.compress_jam_stress_factor);
+  check(c, cp, "jam_stress_factor", cfg.compress_jam_stress_factor > 1.0, "must be > 1");
 
   // consolidation
   const MapView co(c, section(top, "consolidation"),
@@ -379,7 +382,8 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
                         {"ramp_mm", cfg.compress_ramp * 1e3},
                         {"min_velocity_fraction", cfg.compress_min_fraction},
                         {"friction", cfg.compress_friction},
-                        {"rolling_friction", cfg.compress_rolling_friction}};
+                        {"rolling_friction", cfg.compress_rolling_friction},
+                        {"jam_stress_factor", cfg.compress_jam_stress_factor}};
   out["consolidation"] = {{"ufr_target", cfg.ufr_target},
                           {"stress_tolerance", cfg.stress_tolerance},
                           {"max_steps", cfg.consolidation_max_steps},

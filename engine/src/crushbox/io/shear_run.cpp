@@ -228,6 +228,10 @@ void run_prepare(const LoadedShearConfig& lc, const ShearRunOptions& opt) {
   std::cerr << "crushbox prepare: consolidated after " << s.steps << " steps (" << s.time << " s simulated): porosity "
             << s.porosity << ", coordination " << s.coordination << ", ufr " << s.ufr << ", axial stress "
             << s.sigma_axial * 1e-3 << " kPa\n";
+  if (a.compression_end_height > a.cfg.box_height)
+    std::cerr << "crushbox prepare: note: the packing jammed above the box height, so compression ended at "
+              << a.compression_end_height * 1e3 << " mm (H = " << a.cfg.box_height * 1e3
+              << " mm, compression.jam_stress_factor); the porosity is above its target\n";
 }
 
 void run_shear(const LoadedShearConfig& lc, const ShearRunOptions& opt) {

@@ -251,6 +251,7 @@ void write_summary(h5::Group& root, const Apparatus& a) {
   c.set_attr("particles", s.particles);
   c.set_attr("target_porosity", a.cfg.porosity);
   c.set_attr("loose_height", a.loose_height());
+  c.set_attr("compression_end_height", a.compression_end_height);
   if (!a.gradation.size.empty()) {
     h5::Group g = root.create_group("gradation");
     g.write("size", a.gradation.size);
@@ -283,6 +284,7 @@ void write_shear_state(h5::Group& root, const Apparatus& a, const json& config,
   st.set_attr("platen_contacts", a.platen_contacts);
   st.set_attr("servo_integral_velocity", a.servo_integral_velocity);
   st.set_attr("shear_start_height", a.shear_start_height);
+  st.set_attr("compression_end_height", a.compression_end_height);
   st.set_attr("shear_start_step", a.shear_start_step);
   st.set_attr("loose_height", a.loose_height());
   st.set_attr("servo_sum_dev", a.servo.sum_dev);
@@ -443,6 +445,9 @@ void read_shear_state(const std::string& path, Apparatus& a) {
   a.platen_contacts = st.attr_int64("platen_contacts");
   a.servo_integral_velocity = st.attr_double("servo_integral_velocity");
   a.shear_start_height = st.attr_double("shear_start_height");
+  // absent from states written before 2026-12-13 (then compression always ended at H)
+  a.compression_end_height = st.has_attr("compression_end_height") ? st.attr_double("compression_end_height")
+                                                                    : a.cfg.box_height;
   a.shear_start_step = st.attr_int64("shear_start_step");
   a.servo.sum_dev = st.attr_double("servo_sum_dev");
   a.servo.sum_abs = st.attr_double("servo_sum_abs");

@@ -276,7 +276,14 @@ void Apparatus::advance(bool record) {
     damping_work += sim.last_damping_work();
   }
   const double s_now = platen.force.z() / A;
-  if (stage == Stage::compress && height() <= cfg.box_height) begin_consolidation();
+  if (stage == Stage::compress) {
+    const bool at_height = height() <= cfg.box_height;
+    const bool jammed = height() - cfg.box_height < cfg.compress_ramp && s_now > cfg.compress_jam_stress_factor * target;
+    if (at_height || jammed) {
+      compression_end_height = height();
+      begin_consolidation();
+    }
+  }
   if (stage == Stage::shear) {
     const double dev = (s_now - target) / target;
     servo.sum_dev += dev;

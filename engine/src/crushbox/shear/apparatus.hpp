@@ -107,6 +107,7 @@ class Apparatus {
   std::int64_t platen_contacts = 1;   // N_c of the servo gain, updated at measurements
   double servo_integral_velocity = 0; // integral part of the platen velocity [m/s]
   double shear_start_height = 0;      // [m]
+  double compression_end_height = 0;  // platen height when compression ended [m] (H, or above if jammed)
   std::int64_t shear_start_step = 0;
   ServoStats servo;
   ConsolidationSummary consolidation;

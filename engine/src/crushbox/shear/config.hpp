@@ -53,8 +53,17 @@ struct ShearConfig {
   double compress_velocity = 0.5;     // [m/s]
   double compress_ramp = 0.005;       // slow down over this last distance [m]
   double compress_min_fraction = 0.05; // of compress_velocity, at the end of the ramp
-  double compress_friction = 0.0;      // particle sliding friction while compressing
+  // Particle sliding friction while compressing [-]: calibrated so that the packing jams near
+  // the target porosity everywhere at once; 0 leaves a dense plug under the platen above a
+  // loose bottom (docs/shear.md, compression).
+  double compress_friction = 0.25;
   double compress_rolling_friction = 0.0;  // particle rolling friction while compressing
+  // In the ramp, compression also ends once the platen stress exceeds this × the axial stress:
+  // the packing has jammed above H, and pushing a jammed frictional packing on to H would
+  // squeeze it to hundreds of MPa and blow it up (a 36 × 36 × 24 mm box at friction 0.25).
+  // 100: the fast platen's dynamic push reaches 30× at the top of the ramp (2000 mm/s,
+  // frictionless), jammed packings 290× and more.
+  double compress_jam_stress_factor = 100.0;
 
   // consolidation under the servo
   double ufr_target = 1e-5;
