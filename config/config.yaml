@@ -8,7 +8,7 @@
 profile: paper                 # outputs under results/<profile>/
 description: >-
   Paper profile: 6 groups x 4 axial stresses at 88 x 88 x 56 mm, 3,611 spheres, UFR 1e-5,
-  17.6 mm of shear at 25 mm/s (I <= 3e-4), validation box 500 x 500 x 300 mm.
+  17.6 mm of shear at 12.5 mm/s (I <= 1.5e-4), validation box 500 x 500 x 300 mm.
 build_dir: build               # the engine is <build_dir>/engine/crushbox (built if missing)
 seed: 1                        # specimen seed of every run but the seed-scatter ones
 
@@ -24,14 +24,15 @@ main:                          # SPEC §1 test matrix: every group shears the sa
     box: {width_mm: 88, height_mm: 56}
     specimen: {porosity: 0.455, diameter_mm: 5.0, density_kg_m3: 2650}
     consolidation: {ufr_target: 1.0e-5}
-    # 25 mm/s, not 50, at SPEC's local damping 0.7 (docs/shear.md, "Damping while shearing"):
-    # at 0.7, halving 50 mm/s moved the 2-10 mm mean of tau/sigma by -4.7 % and the
-    # 10-17.6 mm mean by +9 % (peak -1.1 %), so issue 6's 2 % test fails at 50 mm/s. A
-    # lower damping (0.1) removed the rate effect for unbreakable specimens but cannot be
-    # used: breakable specimens then lose the axial stress when crushes release energy
-    # (250 kPa, q0 5.5 MPa: the platen fell to 7-200 kPa within 0.15 mm at 0.1 and 0.2).
-    # Whether 25 mm/s passes the test (against 12.5 mm/s) is being measured.
-    shear: {velocity_mm_s: 25, displacement_mm: 17.6, local_damping: 0.7}
+    # 12.5 mm/s at SPEC's local damping 0.7 (docs/shear.md, "Damping while shearing"): issue
+    # 6's test (peak and residual tau/sigma within 2 % when the rate is halved) failed at 50
+    # mm/s (residual +33 %) and at 25 mm/s (peak -4.1 %, residual -19 %; 150 kPa,
+    # unbreakable, measured 2026-12-13 on the graded specimens of before c43afbc), so the
+    # default is halved twice, as the issue prescribes. 12.5 against 6.25 mm/s is not
+    # measured. A lower damping (0.1) removed the rate effect for unbreakable specimens but
+    # cannot be used: breakable specimens then lose the axial stress when crushes release
+    # energy (250 kPa, q0 5.5 MPa: the platen fell to 7-200 kPa within 0.15 mm).
+    shear: {velocity_mm_s: 12.5, displacement_mm: 17.6, local_damping: 0.7}
     output: {series_every_mm: 0.05, snapshots_mm: [0, 8.8, 17.6]}
 
 crushing:                      # breakable groups (docs/pipeline.md); q0_MPa comes from the group name
@@ -39,8 +40,8 @@ crushing:                      # breakable groups (docs/pipeline.md); q0_MPa com
   d0_mm: 3.0
   d_lim_mm: 1.0
   deterministic: false
-  # Children grow over 100,000 steps = 7.5 ms at dt 7.5e-8 s, i.e. 0.19 mm of shear at
-  # 25 mm/s (docs/shear.md). Profiles with a faster shear scale this down with the velocity
+  # Children grow over 100,000 steps = 7.5 ms at dt 7.5e-8 s, i.e. 0.094 mm of shear at
+  # 12.5 mm/s (docs/shear.md). Profiles with a faster shear scale this down with the velocity
   # (from 0.375 mm, its span at 50 mm/s) so that the growth spans a comparable displacement.
   growth_steps: 100000
   inertial_mass_scaling: true
@@ -67,7 +68,7 @@ validation:                    # SPEC §1 large direct shear test on granite (co
     # creeps under the servo (UFR 3e-2 after 0.5 M steps, measured on the default box). Its own
     # calibration is still to be done (docs/shear_results.md, "The specimen was graded").
     compression: {friction: 0.0}
-    shear: {velocity_mm_s: 25, displacement_mm: 50, local_damping: 0.7}  # as main (unmeasured for this box)
+    shear: {velocity_mm_s: 12.5, displacement_mm: 50, local_damping: 0.7}  # as main (unmeasured for this box)
     output: {series_every_mm: 0.25, snapshots_mm: [0, 25, 50]}
 
 rate:                          # issue 6: rate independence, default velocity x factors

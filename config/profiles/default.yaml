@@ -25,7 +25,7 @@ profile: default
 description: >-
   Default profile: the paper's matrix (6 groups x 4 axial stresses) on a 60 x 60 x 38 mm box
   (1,139 spheres of 5 mm; the paper's is 88 x 88 x 56 mm, 3,611 spheres) sheared 12 mm
-  (20 % of the width) at 250 mm/s, 10x the paper profile's 25 mm/s (inertial number about
+  (20 % of the width) at 250 mm/s, 20x the paper profile's 12.5 mm/s (inertial number about
   3e-3; not quasi-static: the measured shear stress is rate dependent at this velocity, see
   docs/shear.md "Damping while shearing"), from specimens consolidated to UFR 1e-2 (paper:
   1e-5). Only the original spheres crush (d_lim 3.2 mm; paper: 1 mm, which lets the

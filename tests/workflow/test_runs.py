@@ -44,7 +44,7 @@ def test_paper_matrix():
     assert all(len(g) == 6 for g in by_state.values())
     e = next(e for e in main if e["name"] == "q3.00_s250")
     assert e["config"]["crushing"]["q0_MPa"] == 3.0 and e["config"]["crushing"]["unbreakable"] is False
-    assert e["config"]["axial_stress_kPa"] == 250 and e["shear_velocity_mm_s"] == 25
+    assert e["config"]["axial_stress_kPa"] == 250 and e["shear_velocity_mm_s"] == 12.5
     assert e["result"] == "results/paper/runs/q3.00_s250.h5"
     assert e["summary"] == "results/paper/summaries/q3.00_s250.json"
     u = next(e for e in main if e["name"] == "unbreakable_s150")
@@ -70,7 +70,7 @@ def test_issue6_runs_and_aliases():
     x1 = [e for e in rate if e["velocity_factor"] == 1.0]
     assert {e["alias_of"] for e in x1} == {"q3.00_s150", "unbreakable_s150"}
     half = next(e for e in rate if e["name"] == "rate_q3.00_s150_x0.5")
-    assert half["alias_of"] is None and half["config"]["shear"]["velocity_mm_s"] == 12.5
+    assert half["alias_of"] is None and half["config"]["shear"]["velocity_mm_s"] == 6.25
     assert half["state"] == "s150"
     sc = {e["name"]: e for e in plan.runs if e["kind"] == "scaling"}
     assert sc["scaling_q3.00_s150_on"]["alias_of"] == "q3.00_s150"

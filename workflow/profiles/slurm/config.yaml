@@ -25,9 +25,9 @@ set-resources:
   - build_engine:mem_mb=4000
   - build_engine:runtime=60
   - prepare:mem_mb=1000
-  - prepare:runtime=240            # paper: ~35 min measured; x6 margin for slower nodes
+  - prepare:runtime=240            # paper: 15-35 min measured; x6 margin for slower nodes
   - shear:mem_mb=2000
-  - shear:runtime=2880             # paper: 70 min unbreakable at 25 mm/s; 0.5x rate, crushing and the scaling-off run (time step of the smallest fragment) many times that; a killed run resumes from its checkpoint
+  - shear:runtime=2880             # paper: ~2.3 h unbreakable at 12.5 mm/s (18.7 M steps, 1 thread); 0.5x rate, crushing and the scaling-off run (time step of the smallest fragment) many times that; a killed run resumes from its checkpoint
   - prepare_validation:mem_mb=2000
   - prepare_validation:runtime=1440
   - shear_validation:mem_mb=4000
