@@ -5,7 +5,7 @@ and without friction: porosity by layer at the start of shear, tau/sigma and hei
     /usr/bin/python3 docs/plot_specimen_uniformity.py GRADED.h5 UNIFORM.h5 -o docs/specimen_uniformity.png
 
 Run from the repository root (it imports the analysis package). Layers as the summaries'
-(config/claims.yaml analysis: 1.4 diameters thick, 2 diameters in from the side walls).
+(config/claims.yaml `analysis`: porosity_layer_diameters, porosity_margin_diameters).
 """
 import argparse
 import os
@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from analysis import metrics
+from analysis.claims import load_config
 from analysis.reader import load_result
 
 ap = argparse.ArgumentParser()
@@ -25,6 +26,7 @@ ap.add_argument("graded")
 ap.add_argument("uniform")
 ap.add_argument("-o", required=True)
 a = ap.parse_args()
+layers = load_config()["analysis"]  # the summaries' layer thickness and margin
 fig, ax = plt.subplots(1, 3, figsize=(12, 4), gridspec_kw={"width_ratios": [1, 1.6, 1.6]})
 for path, label, c in [(a.graded, "frictionless compaction (until 2026-12-13)", "C1"),
                        (a.uniform, "compaction friction 0.25 (default)", "C0")]:
@@ -32,7 +34,8 @@ for path, label, c in [(a.graded, "frictionless compaction (until 2026-12-13)", 
     p0 = r.snapshots[0].particles
     x, rad = np.asarray(p0["x"]), np.asarray(p0["r"])
     d = 2 * rad.max()
-    prof = metrics.porosity_profile(x, rad, r.box_width, 1.4 * d, 2 * d)
+    prof = metrics.porosity_profile(x, rad, r.box_width, layers["porosity_layer_diameters"] * d,
+                                    layers["porosity_margin_diameters"] * d)
     ax[0].plot(prof["porosity"], np.array(prof["mid_height_m"]) * 1e3, "o-", color=c, label=label)
     s = r.series
     u = np.asarray(s["shear_displacement"]) * 1e3

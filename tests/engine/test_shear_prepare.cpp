@@ -1,6 +1,8 @@
 // `crushbox prepare` on the small smoke specimen (config/test/smoke.yaml): the specimen
 // reaches the target axial stress and an unbalanced-force ratio below 1e-5. Its state
 // file is the fixture the shear tests start from (ctest fixture `shear_state`).
+#include <nlohmann/json.hpp>
+
 #include "crushbox/io/hdf5.hpp"
 #include "shear_test_support.hpp"
 
@@ -30,9 +32,12 @@ TEST(ShearPrepare, ConsolidationReachesTargetStressAndRatio) {
   // This half-scale box (5.6 diameters high) jams above H with the calibrated compaction
   // friction: the jam guard (compression.jam_stress_factor) must end the compression inside
   // the 5 mm ramp instead of squeezing the packing to H, and say so.
-  const double H = 28e-3, h_end = c.attr_double("compression_end_height");
+  const nlohmann::json cfg = nlohmann::json::parse(f.root().attr_string("config"));
+  const double H = cfg["box"]["height_mm"].get<double>() * 1e-3;
+  const double ramp = cfg["compression"]["ramp_mm"].get<double>() * 1e-3;
+  const double h_end = c.attr_double("compression_end_height");
   EXPECT_GT(h_end, H);
-  EXPECT_LT(h_end, H + 5e-3);
+  EXPECT_LT(h_end, H + ramp);
   EXPECT_GT(c.attr_double("porosity"), c.attr_double("target_porosity"));
   EXPECT_NE(read_bytes(fixture("prepare.log")).find("jammed above the box height"), std::string::npos);
   // nobody escaped during preparation
