@@ -63,11 +63,11 @@ validation:                    # SPEC §1 large direct shear test on granite (co
         - {size_mm: 16,   percent_passing: 25}
         - {size_mm: 12.5, percent_passing: 12}
         - {size_mm: 10,   percent_passing: 0}
-    # Frictionless compaction, as before 2026-12-13: the engine's calibrated 0.25 is for the
-    # paper's equal spheres; this gradation packs denser, reaches H unjammed at 0.25 and then
-    # creeps under the servo (UFR 3e-2 after 0.5 M steps, measured on the default box). Its own
-    # calibration is still to be done (docs/shear_results.md, "The specimen was graded").
-    compression: {friction: 0.0}
+    # Compaction with the engine's friction 0.25, as the main runs. Porosity 0.46 is looser
+    # than this gradation can stand: at any compaction friction (0.25, 0.5, 1.0) it reaches H
+    # unjammed and settles under the servo to 0.43-0.44. Frictionless compaction (until
+    # 2026-12-13) left it graded (interior layers 0.44 at the bottom to 0.35 above mid-height)
+    # at 0.42 and coordination 1.7 (docs/shear_results.md, "The validation specimen").
     shear: {velocity_mm_s: 12.5, displacement_mm: 50, local_damping: 0.7}  # as main (unmeasured for this box)
     output: {series_every_mm: 0.25, snapshots_mm: [0, 25, 50]}
 

@@ -1,5 +1,5 @@
 # Default profile: what `bash scripts/run.sh main` runs. Every figure and the claims, the
-# full 6 x 4 matrix, in about 1.5 hours on 2 free cores (an estimate from single runs,
+# full 6 x 4 matrix, in 1-1.5 hours on 2 free cores (measured from fresh clones,
 # docs/workflow.md "Measured wall times"). To get there it departs from the paper profile
 # in declared ways, each forced by a measurement (docs/crushing_results.md, "Cascades set
 # the cost of a breakable run"; docs/workflow.md):
@@ -12,11 +12,11 @@
 #     ~8x per mm (19x the originals by 2.4 mm in this box); with 3.2 mm it stops at 4x
 #     (measured: q0 = 3.0 MPa, 300 kPa, 99.4 % of the originals crushed by 3 mm, 4,535
 #     particles, 8 min);
-#   - shear velocity 250 mm/s instead of 25 (inertial number about 3e-3 instead of
-#     <= 3e-4): NOT quasi-static; the captions and the index give each run's velocity and
+#   - shear velocity 250 mm/s instead of 12.5 (inertial number about 3e-3 instead of
+#     <= 1.5e-4): NOT quasi-static; the captions and the index give each run's velocity and
 #     inertial number; children grow over 40,000 steps (3 ms, 0.75 mm of shear);
-#   - consolidation to an unbalanced-force ratio of 1e-2 instead of 1e-5, after a 4x faster
-#     frictionless compaction;
+#   - consolidation to an unbalanced-force ratio of 1e-2 instead of 1e-5 (the compaction is
+#     the paper profile's: friction 0.25, 500 mm/s);
 #   - a smaller validation box (300 x 300 x 180 mm instead of 500 x 500 x 300) at 500 mm/s;
 #   - of the issue-6 studies only the rate series (unbreakable, 125/250/500 mm/s); the
 #     inertial-mass-scaling pair and the seed scatter run in the paper profile.
@@ -50,9 +50,13 @@ main:
 validation:
   run:
     box: {width_mm: 300, height_mm: 180}
-    compression: {platen_velocity_mm_s: 2000}
+    # The paper profile's compaction (friction 0.25, 500 mm/s) and a servo cap of 500 mm/s:
+    # frictionless at 2000 mm/s this box was graded (interior layers 0.44 to 0.35) at porosity
+    # 0.42; friction at 2000 mm/s still left a weaker gradient (docs/shear_results.md,
+    # "The validation specimen"). It costs about 10 min of CPU per preparation instead of 5.
+    compression: {platen_velocity_mm_s: 500}
     consolidation: {ufr_target: 1.0e-2}
-    servo: {max_velocity_mm_s: 2000}
+    servo: {max_velocity_mm_s: 500}
     shear: {velocity_mm_s: 500, local_damping: 0.7}
 
 # Growth: 40,000 steps (3 ms) is 0.75 mm of shear at 250 mm/s. At 500 mm/s on the paper's

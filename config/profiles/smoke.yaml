@@ -32,7 +32,7 @@ validation:
         - {size_mm: 16,   percent_passing: 60}
         - {size_mm: 12.5, percent_passing: 30}
         - {size_mm: 10,   percent_passing: 0}
-    compression: {platen_velocity_mm_s: 1000}
+    compression: {platen_velocity_mm_s: 1000, friction: 0.0}  # a pipeline check, as main
     consolidation: {ufr_target: 1.0e-3}
     servo: {max_velocity_mm_s: 5000}
     shear: {velocity_mm_s: 2500, displacement_mm: 5.0, local_damping: 0.7}

@@ -24,6 +24,4 @@ shear:
 output:
   series_every_mm: 0.25
   snapshots_mm: [0, 25, 50]
-# Frictionless compaction (the engine default 0.25 is calibrated for the paper's equal spheres;
-# this gradation reaches H unjammed at 0.25 and creeps): config/config.yaml, validation.
-compression: {friction: 0.0}
+# Compaction friction: the engine default 0.25 (docs/shear_results.md, "The validation specimen").
