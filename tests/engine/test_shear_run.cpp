@@ -9,6 +9,8 @@
 #include <cmath>
 #include <thread>
 
+#include <nlohmann/json.hpp>
+
 #include "crushbox/io/hdf5.hpp"
 #include "shear_test_support.hpp"
 
@@ -155,4 +157,57 @@ TEST(ShearRun, StateFromAnotherConsolidationIsRefused) {
   const std::string log = read_bytes(d / "log");
   EXPECT_NE(log.find("axial_stress_kPa: differs from the value the state file"), std::string::npos) << log;
   EXPECT_FALSE(fs::exists(d / "r.h5"));
+}
+
+// A run that becomes unstable stops with a message naming the check, exit status 1, no
+// output file, and the last good state kept for diagnosis. The trigger is the speed check
+// with a limit (5 mm/s) that the specimen's free fall under gravity passes after some
+// thousands of steps of preparation: the same code path as a real blow-up, on a known cause.
+// The platen comes down at 1 mm/s, so that its kick (twice its speed) stays below the limit.
+TEST(ShearRun, UnstableRunStopsAndKeepsTheLastGoodState) {
+  const Dir d("run_unstable");
+  const double limit = 0.005;  // [m/s]
+  std::ofstream(d / "fall.yaml") << "seed: 7\naxial_stress_kPa: 150\nbox:\n  width_mm: 44\n  height_mm: 28\n"
+                                    "compression:\n  platen_velocity_mm_s: 1\nrun:\n  rebuild_every_steps: 2000\n"
+                                    "  instability_speed_m_s: "
+                                 << limit << "\n";
+  const std::string out = d / "state.h5", kept = out + ".lastgood.h5";
+  EXPECT_EQ(run_crushbox("prepare '" + (d / "fall.yaml") + "' -o '" + out + "' --threads 1", d / "log"), 1);
+  const std::string log = read_bytes(d / "log");
+  EXPECT_NE(log.find("became unstable at step"), std::string::npos) << log;
+  EXPECT_NE(log.find("above run.instability_speed_m_s"), std::string::npos) << log;
+  EXPECT_NE(log.find("compress"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out));
+  ASSERT_TRUE(fs::exists(kept)) << log;
+  EXPECT_NE(log.find(kept), std::string::npos) << log;
+
+  // The kept state is a good one: taken at a rebuild step before the failing step, every
+  // particle still below the limit.
+  const auto at = [&](const std::string& key) {
+    const auto p = log.find(key);
+    return p == std::string::npos ? -1LL : std::stoll(log.substr(p + key.size()));
+  };
+  const long long failed = at("became unstable at step "), good = at("the last good state (step ");
+  ASSERT_GT(good, 0) << log;
+  EXPECT_LT(good, failed);
+  EXPECT_EQ(good % 2000, 0);
+  h5::File f = h5::File::open(kept);
+  EXPECT_EQ(f.root().attr_string("format"), "crushbox.shear_state");
+  const auto v = f.root().group("state").group("particles").read<double>("v");
+  double vmax = 0.0;
+  for (std::size_t k = 0; k < v.rows(); ++k) vmax = std::max(vmax, std::hypot(v(k, 0), v(k, 1), v(k, 2)));
+  std::printf("[measured] speed check tripped at step %lld; last good state at step %lld, fastest particle %.4f m/s\n",
+              failed, good, vmax);
+  EXPECT_GT(vmax, 0.0);
+  EXPECT_LE(vmax, limit);
+
+  // And it trips when the analytic fall says: local damping takes α of the gravity force of
+  // a free particle, so v = (1 − α)·g·t, and the check runs at least at every rebuild.
+  const nlohmann::json cfg = nlohmann::json::parse(f.root().attr_string("config"));
+  const double alpha = cfg["dynamics"]["local_damping"].get<double>(), g = cfg["dynamics"]["gravity_m_s2"].get<double>();
+  const double dt = f.root().group("state").attr_double("dt");
+  const double expected = limit / ((1.0 - alpha) * g * dt);
+  std::printf("[measured] free fall reaches the limit at step %.0f (analytic), tripped at %lld\n", expected, failed);
+  EXPECT_GE(static_cast<double>(failed), expected - 1.0);
+  EXPECT_LE(static_cast<double>(failed), expected + 2000.0);
 }
