@@ -19,6 +19,32 @@ using namespace crushbox;
 
 namespace {
 
+// Every series sample has no particle outside and the full count; the final centres lie in
+// the lower box or in the upper box displaced by the final u (the fixture's 44 x 28 mm box).
+void expect_nobody_left_the_box(const h5::Group& root, double u_end) {
+  const h5::Group s = root.group("series");
+  const auto u = s.read<double>("shear_displacement").data;
+  const auto outside = s.read<std::int64_t>("outside").data;
+  const auto count = s.read<std::int64_t>("particle_count").data;
+  const auto inertial = s.read<double>("inertial_number").data;
+  ASSERT_GE(u.size(), 10u);
+  EXPECT_NEAR(u.back(), u_end, 1e-6);
+  const auto n0 = root.group("consolidation").attr_int64("particles");
+  for (std::size_t k = 0; k < u.size(); ++k) {
+    EXPECT_EQ(outside[k], 0) << "at u = " << u[k];
+    EXPECT_EQ(count[k], n0);
+    EXPECT_GT(inertial[k], 0.0);
+  }
+  const auto x = root.group("final/particles").read<double>("x");
+  const double W = 0.044, H = 0.028, uf = u.back();
+  for (std::size_t k = 0; k < x.rows(); ++k) {
+    const double px = x(k, 0), py = x(k, 1), pz = x(k, 2);
+    EXPECT_LE(std::abs(py), W / 2);
+    if (pz < H / 2) EXPECT_LE(std::abs(px), W / 2);
+    else EXPECT_TRUE(px >= -W / 2 + uf && px <= W / 2 + uf);
+  }
+}
+
 struct Dir {
   std::string path;
   explicit Dir(const std::string& name) : path(fixture(name)) {
@@ -46,29 +72,7 @@ TEST(ShearRun, ServoHoldsStressAndNoParticleIsLost) {
   std::printf("[measured] servo during shear: mean |dev| %.3f %%, mean dev %.3f %%, max |dev| %.2f %%\n",
               100 * mean_abs, 100 * sv.attr_double("mean_deviation"), 100 * max_abs);
   EXPECT_LT(mean_abs, 0.01);
-  const h5::Group s = root.group("series");
-  const auto u = s.read<double>("shear_displacement").data;
-  const auto outside = s.read<std::int64_t>("outside").data;
-  const auto count = s.read<std::int64_t>("particle_count").data;
-  const auto inertial = s.read<double>("inertial_number").data;
-  ASSERT_GE(u.size(), 10u);
-  EXPECT_NEAR(u.back(), 0.0005, 1e-6);
-  const auto n0 = root.group("consolidation").attr_int64("particles");
-  for (std::size_t k = 0; k < u.size(); ++k) {
-    EXPECT_EQ(outside[k], 0) << "at u = " << u[k];
-    EXPECT_EQ(count[k], n0);
-    EXPECT_GT(inertial[k], 0.0);
-  }
-  // final positions inside the container: lower box, or the upper box displaced by u
-  const h5::Group fin = root.group("final/particles");
-  const auto x = fin.read<double>("x");
-  const double W = 0.044, H = 0.028, uf = u.back();
-  for (std::size_t k = 0; k < x.rows(); ++k) {
-    const double px = x(k, 0), py = x(k, 1), pz = x(k, 2);
-    EXPECT_LE(std::abs(py), W / 2);
-    if (pz < H / 2) EXPECT_LE(std::abs(px), W / 2);
-    else EXPECT_TRUE(px >= -W / 2 + uf && px <= W / 2 + uf);
-  }
+  expect_nobody_left_the_box(root, 0.0005);
   // three snapshots with contacts, and provenance
   const h5::Group snaps = root.group("snapshots");
   ASSERT_EQ(snaps.attr_int64("count"), 3);
@@ -210,4 +214,23 @@ TEST(ShearRun, UnstableRunStopsAndKeepsTheLastGoodState) {
   std::printf("[measured] free fall reaches the limit at step %.0f (analytic), tripped at %lld\n", expected, failed);
   EXPECT_GE(static_cast<double>(failed), expected - 1.0);
   EXPECT_LE(static_cast<double>(failed), expected + 2000.0);
+}
+
+// Containment at the paper's largest displacement, 20 % of the width (8.8 mm for this 44 mm
+// box), sheared at 500 mm/s (fast, but 1 m/s throws particles at 10 m/s: the instability
+// check stops such a run).
+TEST(ShearRun, NoParticleLeavesTheBoxAtTwentyPercentOfTheWidth) {
+  const Dir d("run_far");
+  std::ofstream(d / "far.yaml") << "seed: 7\naxial_stress_kPa: 150\nbox:\n  width_mm: 44\n  height_mm: 28\n"
+                                   "run:\n  rebuild_every_steps: 2000\nshear:\n  displacement_mm: 8.8\n"
+                                   "  velocity_mm_s: 500\noutput:\n  series_every_mm: 0.2\n"
+                                   "  snapshots_mm: [0, 4.4, 8.8]\n";
+  const std::string res = d / "result.h5";
+  ASSERT_EQ(run_crushbox("shear '" + (d / "far.yaml") + "' --state '" + fixture("state.h5") + "' -o '" + res +
+                         "' --threads 2",
+                     d / "log"),
+            0)
+      << read_bytes(d / "log");
+  h5::File f = h5::File::open(res);
+  expect_nobody_left_the_box(f.root(), 0.0088);
 }
