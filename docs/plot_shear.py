@@ -5,6 +5,7 @@ checkpoints of running shears (docs/shear.md), and prints the numbers docs/shear
 quotes.
 
     /usr/bin/python3 docs/plot_shear.py OUT.png RESULT_150.h5 RESULT_300.h5 ...
+    /usr/bin/python3 docs/plot_shear.py OUT.png GRADED.h5=graded UNIFORM.h5=uniform   (legend suffixes)
 """
 import json
 import sys
@@ -48,12 +49,13 @@ def summary(path):
 
 
 def main():
-    png, files = sys.argv[1], sys.argv[2:]
-    runs = [summary(p) for p in files]
+    png, args = sys.argv[1], sys.argv[2:]
+    files = [a.split("=", 1) if "=" in a else [a, ""] for a in args]
+    runs = [dict(summary(p), suffix=f", {tag}" if tag else "") for p, tag in files]
     breakable = any(r["group"] != "unbreakable" for r in runs)
     fig, ax = plt.subplots(4 if breakable else 3, 1, figsize=(6.5, 12 if breakable else 9), sharex=True)
     for r in runs:
-        lab = f"{r['group']}, {r['sigma_kPa']:.0f} kPa" + (" (running)" if r["partial"] else "")
+        lab = f"{r['group']}, {r['sigma_kPa']:.0f} kPa{r['suffix']}" + (" (running)" if r["partial"] else "")
         ax[0].plot(r["u"], r["ratio"], label=lab)
         ax[1].plot(r["u"], r["dh"], label=lab)
         ax[2].plot(r["u"], r["axial"], label=lab)
