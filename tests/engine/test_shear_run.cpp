@@ -20,8 +20,10 @@ using namespace crushbox;
 namespace {
 
 // Every series sample has no particle outside and the full count; the final centres lie in
-// the lower box or in the upper box displaced by the final u (the fixture's 44 x 28 mm box).
+// the lower box or in the upper box displaced by the final u (box from the resolved config).
 void expect_nobody_left_the_box(const h5::Group& root, double u_end) {
+  const nlohmann::json cfg = nlohmann::json::parse(root.attr_string("config"));
+  const double W = cfg["box"]["width_mm"].get<double>() * 1e-3, H = cfg["box"]["height_mm"].get<double>() * 1e-3;
   const h5::Group s = root.group("series");
   const auto u = s.read<double>("shear_displacement").data;
   const auto outside = s.read<std::int64_t>("outside").data;
@@ -36,7 +38,7 @@ void expect_nobody_left_the_box(const h5::Group& root, double u_end) {
     EXPECT_GT(inertial[k], 0.0);
   }
   const auto x = root.group("final/particles").read<double>("x");
-  const double W = 0.044, H = 0.028, uf = u.back();
+  const double uf = u.back();
   for (std::size_t k = 0; k < x.rows(); ++k) {
     const double px = x(k, 0), py = x(k, 1), pz = x(k, 2);
     EXPECT_LE(std::abs(py), W / 2);
