@@ -172,11 +172,11 @@ TEST(ShearRun, StateFromAnotherConsolidationIsRefused) {
 // The platen comes down at 1 mm/s, so that its kick (twice its speed) stays below the limit.
 TEST(ShearRun, UnstableRunStopsAndKeepsTheLastGoodState) {
   const Dir d("run_unstable");
-  const double limit = 0.005;  // [m/s]
+  const double limit = 0.005;   // [m/s]
+  const long long rebuild = 2000;  // run.rebuild_every_steps: the checks and last good states
   std::ofstream(d / "fall.yaml") << "seed: 7\naxial_stress_kPa: 150\nbox:\n  width_mm: 44\n  height_mm: 28\n"
-                                    "compression:\n  platen_velocity_mm_s: 1\nrun:\n  rebuild_every_steps: 2000\n"
-                                    "  instability_speed_m_s: "
-                                 << limit << "\n";
+                                    "compression:\n  platen_velocity_mm_s: 1\nrun:\n  rebuild_every_steps: "
+                                 << rebuild << "\n  instability_speed_m_s: " << limit << "\n";
   const std::string out = d / "state.h5", kept = out + ".lastgood.h5";
   EXPECT_EQ(run_crushbox("prepare '" + (d / "fall.yaml") + "' -o '" + out + "' --threads 1", d / "log"), 1);
   const std::string log = read_bytes(d / "log");
@@ -196,7 +196,7 @@ TEST(ShearRun, UnstableRunStopsAndKeepsTheLastGoodState) {
   const long long failed = at("became unstable at step "), good = at("the last good state (step ");
   ASSERT_GT(good, 0) << log;
   EXPECT_LT(good, failed);
-  EXPECT_EQ(good % 2000, 0);
+  EXPECT_EQ(good % rebuild, 0);
   h5::File f = h5::File::open(kept);
   EXPECT_EQ(f.root().attr_string("format"), "crushbox.shear_state");
   const auto v = f.root().group("state").group("particles").read<double>("v");
@@ -215,7 +215,7 @@ TEST(ShearRun, UnstableRunStopsAndKeepsTheLastGoodState) {
   const double expected = limit / ((1.0 - alpha) * g * dt);
   std::printf("[measured] free fall reaches the limit at step %.0f (analytic), tripped at %lld\n", expected, failed);
   EXPECT_GE(static_cast<double>(failed), expected - 1.0);
-  EXPECT_LE(static_cast<double>(failed), expected + 2000.0);
+  EXPECT_LE(static_cast<double>(failed), expected + static_cast<double>(rebuild));
 }
 
 // Containment at the paper's largest displacement, 20 % of the width (8.8 mm for this 44 mm
