@@ -338,7 +338,7 @@ def test_manifest_of_the_run_plan(tmp_path, overlay):
     groups = [g["group"] for g in rate["groups"]]
     assert groups == (["unbreakable", "q3.00"] if overlay == "smoke" else ["unbreakable"])
     for g in rate["groups"]:
-        assert [r["factor"] for r in g["rates"]] == [0.5, 1.0, 2.0]
+        assert [r["factor"] for r in g["rates"]] == sorted(cfg["rate"]["factors"])  # every factor of the plan
         assert g["verdict"]["verdict"] in ("pass", "fail")
     if overlay == "smoke":
         (c,) = scaling["cases"]
