@@ -58,7 +58,10 @@ validation:
 # Growth: 40,000 steps (3 ms) is 3 mm of shear at 1000 mm/s. At 500 mm/s on the paper's
 # box (docs/crushing_results.md, "Growth duration against shear rate") 10,000 steps set
 # off a cascade and 100,000 left ~5 % of the solid volume missing for 3.75 mm; with only
-# the originals crushing the cascade cannot happen, and 3 ms keeps the missing volume short.
+# the originals crushing the cascade cannot happen. 3 ms is kept from the 250 mm/s profile;
+# at 1000 mm/s it spans 3 mm of shear with the children's volume partly missing, and no
+# growth duration has been shown converged at this rate (20,000 steps crushed the originals
+# faster: 3,602 by 4.4 mm against 3,184 by 5.3 mm, q0 = 3.0 MPa, 300 kPa).
 crushing: {growth_steps: 40000, d_lim_mm: 3.2}
 
 threads: {prepare: 1, shear: 1, validation: 1}
