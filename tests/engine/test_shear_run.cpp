@@ -223,10 +223,11 @@ TEST(ShearRun, UnstableRunStopsAndKeepsTheLastGoodState) {
 // check stops such a run).
 TEST(ShearRun, NoParticleLeavesTheBoxAtTwentyPercentOfTheWidth) {
   const Dir d("run_far");
-  std::ofstream(d / "far.yaml") << "seed: 7\naxial_stress_kPa: 150\nbox:\n  width_mm: 44\n  height_mm: 28\n"
-                                   "run:\n  rebuild_every_steps: 2000\nshear:\n  displacement_mm: 8.8\n"
-                                   "  velocity_mm_s: 500\noutput:\n  series_every_mm: 0.2\n"
-                                   "  snapshots_mm: [0, 4.4, 8.8]\n";
+  const double width_mm = 44.0, displacement_mm = 0.2 * width_mm;  // 20 % of the width
+  std::ofstream(d / "far.yaml") << "seed: 7\naxial_stress_kPa: 150\nbox:\n  width_mm: " << width_mm
+                                << "\n  height_mm: 28\nrun:\n  rebuild_every_steps: 2000\nshear:\n  displacement_mm: "
+                                << displacement_mm << "\n  velocity_mm_s: 500\noutput:\n  series_every_mm: 0.2\n"
+                                   "  snapshots_mm: [0, " << displacement_mm / 2 << ", " << displacement_mm << "]\n";
   const std::string res = d / "result.h5";
   ASSERT_EQ(run_crushbox("shear '" + (d / "far.yaml") + "' --state '" + fixture("state.h5") + "' -o '" + res +
                          "' --threads 2",
@@ -234,5 +235,5 @@ TEST(ShearRun, NoParticleLeavesTheBoxAtTwentyPercentOfTheWidth) {
             0)
       << read_bytes(d / "log");
   h5::File f = h5::File::open(res);
-  expect_nobody_left_the_box(f.root(), 0.0088);
+  expect_nobody_left_the_box(f.root(), displacement_mm * 1e-3);
 }
