@@ -37,8 +37,10 @@ case "$what" in
     mkdir -p results
     echo "== demo scene: examples/scenes/drop_on_floor.yaml -> results/demo_drop.h5"
     crushbox scene examples/scenes/drop_on_floor.yaml -o results/demo_drop.h5
-    echo "== benchmark: the peers' workload (self-built packings), particle-steps per second"
-    crushbox bench | tee results/bench.txt
+    # One size, one window per thread count: under a minute. The side-by-side comparison
+    # with LAMMPS and LIGGGHTS at 4,000 and 30,000 is bench/compare_peers.sh.
+    echo "== benchmark: the peers' workload (self-built packing, N = 4000), particle-steps per second"
+    crushbox bench --sizes 4000 --threads 1 2 --repeats 1 --steps 2000 | tee results/bench.txt
     echo "== workflow, default profile: every figure and the claims -> results/default/index.html"
     "${SNAKEMAKE[@]}" --configfile config/profiles/default.yaml
     echo "== open results/default/index.html (claims: results/default/claims.md)"

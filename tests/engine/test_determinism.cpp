@@ -152,6 +152,7 @@ State run_with_threads(void (*build)(Simulation&), int threads, int steps) {
   omp_set_num_threads(threads);
   Simulation s;
   build(s);
+  s.params.min_parallel_particles = 0;  // threaded loops whatever the size
   s.init();
   const auto t0 = std::chrono::steady_clock::now();
   s.run(steps - 1);

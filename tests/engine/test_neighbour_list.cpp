@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "crushbox/physics/fragments.hpp"
 #include "test_support.hpp"
 
 using namespace crushbox;
@@ -64,17 +65,17 @@ Vec3 min_image(const Vec3& xa, const Vec3& xb, const Vec3& len, const std::array
   return d;
 }
 
-struct Snapshot {  // by id (ids are 0..n−1 here), taken before a step: what the forces see
+struct Snapshot {  // by id, taken before a step: what the forces see (r = 0: no such particle)
   std::vector<Vec3> x;
   std::vector<double> r, m;
 };
 
 Snapshot snapshot(const Simulation& s) {
   Snapshot sn;
-  const std::size_t n = s.particles.size();
-  sn.x.assign(n, Vec3::Zero());
-  sn.r.assign(n, 0.0);
-  sn.m.assign(n, 0.0);
+  const std::size_t n = s.particles.size(), ids = static_cast<std::size_t>(s.particles.next_id());
+  sn.x.assign(ids, Vec3::Zero());
+  sn.r.assign(ids, 0.0);
+  sn.m.assign(ids, 0.0);
   for (std::size_t k = 0; k < n; ++k) {
     const auto id = static_cast<std::size_t>(s.particles.id[k]);
     sn.x.at(id) = s.particles.x[k];
@@ -89,6 +90,7 @@ PairSet brute_pairs(const Snapshot& sn, const Vec3& len, const std::array<bool, 
   const std::size_t n = sn.x.size();
   for (std::size_t a = 0; a < n; ++a)
     for (std::size_t b = a + 1; b < n; ++b) {
+      if (sn.r[a] == 0.0 || sn.r[b] == 0.0) continue;
       const Vec3 d = min_image(sn.x[a], sn.x[b], len, per);
       const double rs = sn.r[a] + sn.r[b];
       if (d.squaredNorm() < rs * rs) out.insert({a, b});
@@ -485,3 +487,120 @@ TEST(Particles, SwapAndPopKeepsIdMapAndIdsAreNeverReused) {
 }
 
 }  // namespace
+
+// Crushing without a search (Simulation::note_fragments): particles are replaced by their
+// four Apollonian children (the first in the parent's slot, three appended), in batches
+// that include touching neighbours crushed together and a child crushed again, while the
+// children grow to 2.2 times their birth radius over 300 steps (beyond the real 1.4, so
+// that a fragment's reach leaves its parent's candidate shell and only the skin criterion
+// can keep the list complete) and everything moves slowly. Expectation, at every third
+// step of 600 and every step just after a batch: the touching pairs of the patched list
+// equal brute force exactly; and the same run with a full rebuild after every batch
+// (begin_particle_change) gives the same contacts and, to round-off (1e-9 of the largest
+// force), the same forces, so the patch changes the summation order only.
+namespace {
+struct CrushRun {
+  Simulation s;
+  struct Growing { ParticleId id; double r0; int born; };
+  std::vector<Growing> growing;
+  void crush(ParticleId pid, bool rebuild, int step) {
+    Particles& P = s.particles;
+    const std::size_t k = static_cast<std::size_t>(P.index_of(pid));
+    const SphereState parent{P.x[k], P.v[k], P.w[k], P.r[k], P.m[k]};
+    const auto kids = apollonian_children(parent, fragment_rotation(3, pid));
+    if (rebuild) s.begin_particle_change();
+    const std::size_t first_new = P.size();
+    for (int c = 0; c < 4; ++c) {
+      ParticleInit q;
+      q.position = kids[c].x;
+      q.velocity = kids[c].v;
+      q.spin = kids[c].w;
+      q.radius = kids[c].r;
+      q.mass = kids[c].m;
+      q.mass_scale = 4.0;
+      const ParticleId cid = c == 0 ? P.replace(pid, q) : P.add(q);
+      growing.push_back({cid, q.radius, step});
+    }
+    if (!rebuild) s.note_fragments(k, parent.x, first_new, 3);
+  }
+  void grow(int step) {
+    for (const Growing& g : growing) {
+      const std::int64_t k = s.particles.index_of(g.id);
+      const double ramp = std::min(1.0, (step - g.born) / 300.0);
+      if (k >= 0) s.particles.set_radius(static_cast<std::size_t>(k), g.r0 * (1.0 + 1.2 * ramp));
+    }
+  }
+};
+}  // namespace
+
+TEST(NeighbourCrush, PatchedListEqualsBruteForceAndAFullRebuild) {
+  const Packing pk = random_packing(800, 0.45, 4242u);
+  const std::array<bool, 3> per{true, true, true};
+  auto setup = [&](CrushRun& r) {
+    load(r.s, pk, per);
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> nd(0.0, 0.03);  // slow: the growth, not the motion, uses up the skin
+    for (std::size_t k = 0; k < r.s.particles.size(); ++k) r.s.particles.v[k] = Vec3(nd(rng), nd(rng), nd(rng));
+    r.s.params.contact.kn = r.s.params.contact.ks = 1.0;  // soft: a geometry test
+    r.s.params.dt = 2e-6;
+    r.s.init();
+    r.s.step();
+  };
+  CrushRun a, b;
+  setup(a);
+  setup(b);
+  // the touching partners of particle 10 are crushed with it in the first batch
+  std::vector<ParticleId> batch1{10};
+  step_recording(a.s);
+  step_recording(b.s);
+  for (const ContactRecord& c : a.s.contacts())
+    if (c.wall < 0 && (c.id_i == 10 || c.id_j == 10)) batch1.push_back(c.id_i == 10 ? c.id_j : c.id_i);
+  ASSERT_GE(batch1.size(), 2u);
+  const Vec3 len = Vec3::Constant(pk.L);
+  for (int step = 0; step < 600; ++step) {
+    std::vector<ParticleId> batch;
+    if (step == 0) batch = batch1;
+    if (step == 100) batch = {500, 501, 502, 711};
+    if (step == 200) batch = {a.growing.front().id, 600};  // a child crushes again
+    std::sort(batch.begin(), batch.end());
+    for (ParticleId pid : batch) {
+      a.crush(pid, false, step);
+      b.crush(pid, true, step);
+    }
+    a.grow(step);
+    b.grow(step);
+    if (step % 100 > 5 && step % 3 != 0) {  // not checked: the next one will tell
+      a.s.step();
+      b.s.step();
+      continue;
+    }
+    const Snapshot sn = snapshot(a.s), snb = snapshot(b.s);
+    step_recording(a.s);
+    step_recording(b.s);
+    // siblings are born exactly tangent: whether they touch is decided by round-off
+    auto decided = [&](PairSet ps, const Snapshot& z) {
+      for (auto it = ps.begin(); it != ps.end();)
+        it = std::abs(min_image(z.x[it->first], z.x[it->second], len, per).norm() - z.r[it->first] - z.r[it->second]) < 1e-12
+                 ? ps.erase(it) : std::next(it);
+      return ps;
+    };
+    const PairSet pa = decided(engine_pairs(a.s), sn);
+    expect_same_pairs(pa, decided(brute_pairs(sn, len, per), sn), "patched");
+    expect_same_pairs(decided(engine_pairs(b.s), snb), decided(brute_pairs(snb, len, per), snb), "rebuilt");
+    ASSERT_EQ(pa, decided(engine_pairs(b.s), snb)) << "step " << step;
+    if (::testing::Test::HasFailure()) return;
+  }
+  double fmax = 0.0, dmax = 0.0;
+  for (std::size_t k = 0; k < a.s.particles.size(); ++k) {
+    const std::int64_t kb = b.s.particles.index_of(a.s.particles.id[k]);
+    ASSERT_GE(kb, 0);
+    fmax = std::max(fmax, a.s.particles.f[k].norm());
+    dmax = std::max(dmax, (a.s.particles.f[k] - b.s.particles.f[kb]).norm());
+  }
+  EXPECT_LE(dmax, 1e-9 * fmax);
+  EXPECT_GT(a.s.patch_count(), 2);
+  EXPECT_LT(a.s.rebuild_count(), b.s.rebuild_count());
+  report("crush patches (patched run)", static_cast<double>(a.s.patch_count()), 3.0);
+  report("rebuilds: patched run / rebuilt run", static_cast<double>(a.s.rebuild_count()),
+         static_cast<double>(b.s.rebuild_count()));
+}

@@ -44,7 +44,6 @@ int Fragmentation::crush_and_grow(Simulation& sim, double displacement) {
     }
     if (!hits.empty()) {
       std::sort(hits.begin(), hits.end(), [](const Candidate& a, const Candidate& b) { return a.id < b.id; });
-      sim.begin_particle_change();  // archive history by id; the parents' entries die with them
       for (const Candidate& c : hits) crush(sim, static_cast<std::size_t>(P.index_of(c.id)), c.q, displacement);
       crushed = static_cast<int>(hits.size());
     }
@@ -70,7 +69,7 @@ void Fragmentation::crush(Simulation& sim, std::size_t k, double q, double displ
   const double scale = P.mass_scale[k] * (params.inertial_mass_scaling ? 4.0 : 1.0);
   const double r1 = fragment_final_radius(parent.r);
   const std::array<SphereState, 4> kids = apollonian_children(parent, fragment_rotation(params.seed, pid));
-  P.remove(pid);
+  const std::size_t first_new = P.size();
 
   const auto event = static_cast<std::int64_t>(events.size());
   for (int c = 0; c < 4; ++c) {
@@ -83,7 +82,8 @@ void Fragmentation::crush(Simulation& sim, std::size_t k, double q, double displ
     init.mass_scale = scale;
     init.parent = pid;
     init.generation = ev.generation + 1;
-    const ParticleId cid = P.add(init);
+    // the first child takes the parent's slot, the others are appended (Simulation::note_fragments)
+    const ParticleId cid = c == 0 ? P.replace(pid, init) : P.add(init);
     ev.children[c] = cid;
     ev.ke_birth += sphere_kinetic_energy(kids[c].m, kids[c].r, kids[c].v, kids[c].w);
     set_strength(cid, 2.0 * r1);
@@ -92,6 +92,7 @@ void Fragmentation::crush(Simulation& sim, std::size_t k, double q, double displ
   }
   ev.growing = 4;
   events.push_back(ev);
+  sim.note_fragments(k, parent.x, first_new, 3);
 }
 
 void Fragmentation::grow(Simulation& sim) {

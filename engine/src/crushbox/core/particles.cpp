@@ -10,32 +10,59 @@ ParticleId Particles::add(const ParticleInit& p) {
   return pid;
 }
 
+namespace {
+void check_init(const ParticleInit& p) {
+  if (!(p.radius > 0.0)) throw std::invalid_argument("particle radius must be > 0");
+  if (!(p.density > 0.0)) throw std::invalid_argument("particle density must be > 0");
+  if (!(p.mass_scale >= 1.0)) throw std::invalid_argument("mass_scale must be >= 1");
+}
+}  // namespace
+
 void Particles::add_with_id(ParticleId pid, const ParticleInit& p) {
   if (pid < 0) throw std::invalid_argument("particle id must be >= 0");
   // slot −1: never used; −2: removed. Ids are never reused, so only −1 is free.
   if (pid < static_cast<ParticleId>(slot_.size()) && slot_[pid] != -1)
     throw std::invalid_argument("particle id " + std::to_string(pid) + " is in use or was used before");
-  if (!(p.radius > 0.0)) throw std::invalid_argument("particle radius must be > 0");
-  if (!(p.density > 0.0)) throw std::invalid_argument("particle density must be > 0");
-  if (!(p.mass_scale >= 1.0)) throw std::invalid_argument("mass_scale must be >= 1");
+  check_init(p);
+  const std::size_t k = id.size();
+  for (auto* a : {&id, &parent}) a->emplace_back();
+  generation.emplace_back();
+  for (auto* a : {&x, &v, &w, &f, &t}) a->emplace_back();
+  stress.emplace_back();
+  for (auto* a : {&r, &m, &inv_m, &inv_i, &mass_scale}) a->emplace_back();
+  fixed.emplace_back();
+  set_slot(k, pid, p);
+}
+
+ParticleId Particles::replace(ParticleId old, const ParticleInit& p) {
+  const std::int64_t k = index_of(old);
+  if (k < 0) throw std::invalid_argument("no live particle with id " + std::to_string(old));
+  check_init(p);
+  const ParticleId pid = next_id();
+  slot_[old] = -2;
+  set_slot(static_cast<std::size_t>(k), pid, p);
+  return pid;
+}
+
+void Particles::set_slot(std::size_t k, ParticleId pid, const ParticleInit& p) {
   if (pid >= static_cast<ParticleId>(slot_.size())) slot_.resize(pid + 1, -1);
-  slot_[pid] = static_cast<std::int64_t>(id.size());
+  slot_[pid] = static_cast<std::int64_t>(k);
   const double mass = p.mass > 0.0 ? p.mass : p.density * sphere_volume(p.radius);
-  id.push_back(pid);
-  parent.push_back(p.parent);
-  generation.push_back(p.generation);
-  x.push_back(p.position);
-  v.push_back(p.fixed ? Vec3::Zero() : p.velocity);
-  w.push_back(p.fixed ? Vec3::Zero() : p.spin);
-  f.push_back(Vec3::Zero());
-  t.push_back(Vec3::Zero());
-  stress.push_back(Sym3{});
-  r.push_back(p.radius);
-  m.push_back(mass);
-  inv_m.push_back(p.fixed ? 0.0 : 1.0 / (p.mass_scale * mass));
-  inv_i.push_back(p.fixed ? 0.0 : 1.0 / (p.mass_scale * 0.4 * mass * p.radius * p.radius));
-  mass_scale.push_back(p.mass_scale);
-  fixed.push_back(p.fixed ? 1 : 0);
+  id[k] = pid;
+  parent[k] = p.parent;
+  generation[k] = p.generation;
+  x[k] = p.position;
+  v[k] = p.fixed ? Vec3::Zero() : p.velocity;
+  w[k] = p.fixed ? Vec3::Zero() : p.spin;
+  f[k] = Vec3::Zero();
+  t[k] = Vec3::Zero();
+  stress[k] = Sym3{};
+  r[k] = p.radius;
+  m[k] = mass;
+  inv_m[k] = p.fixed ? 0.0 : 1.0 / (p.mass_scale * mass);
+  inv_i[k] = p.fixed ? 0.0 : 1.0 / (p.mass_scale * 0.4 * mass * p.radius * p.radius);
+  mass_scale[k] = p.mass_scale;
+  fixed[k] = p.fixed ? 1 : 0;
 }
 
 void Particles::set_radius(std::size_t k, double radius) {

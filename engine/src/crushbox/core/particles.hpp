@@ -39,6 +39,9 @@ class Particles {
   void add_with_id(ParticleId pid, const ParticleInit& p);
   // Swap-and-pop removal by id.
   void remove(ParticleId pid);
+  // Puts a new particle (fresh id, returned) into the slot of live particle `old`, which
+  // is removed: no other particle changes slot (crushing keeps the neighbour list valid).
+  ParticleId replace(ParticleId old, const ParticleInit& p);
 
   // Index of a live id, or -1.
   std::int64_t index_of(ParticleId pid) const {
@@ -72,6 +75,7 @@ class Particles {
   std::vector<std::uint8_t> fixed;
 
  private:
+  void set_slot(std::size_t k, ParticleId pid, const ParticleInit& p);
   std::vector<std::int64_t> slot_;  // id -> index; -1 never used, -2 removed
 };
 

@@ -92,6 +92,44 @@ double Simulation::stable_time_step(double safety) const {
 
 // ---------------------------------------------------------------- history by id
 
+void Simulation::PairList::resize(std::size_t np) {
+  for (auto* a : {&i, &j}) a->resize(np);
+  shift.resize(np);
+  for (auto* a : {&damp_n, &damp_s}) a->resize(np);
+  for (auto* a : {&hfx, &hfy, &hfz, &hmx, &hmy, &hmz}) a->assign(np, 0.0);
+  touch.assign(np, 0);
+  for (auto* a : {&fx, &fy, &fz, &nx, &ny, &nz, &cx, &cy, &cz, &mx, &my, &mz, &half}) a->clear();
+}
+
+void Simulation::PairList::append(std::uint32_t a, std::uint32_t b, std::int32_t code, double dn, double ds) {
+  i.push_back(a);
+  j.push_back(b);
+  shift.push_back(code);
+  damp_n.push_back(dn);
+  damp_s.push_back(ds);
+  for (auto* h : {&hfx, &hfy, &hfz, &hmx, &hmy, &hmz}) h->push_back(0.0);
+  touch.push_back(0);
+  for (auto* r : {&fx, &fy, &fz, &nx, &ny, &nz, &cx, &cy, &cz, &mx, &my, &mz, &half}) r->clear();
+}
+
+void Simulation::PairList::ensure_records() {
+  const std::size_t np = size();
+  if (half.size() == np) return;
+  for (auto* a : {&fx, &fy, &fz, &nx, &ny, &nz, &cx, &cy, &cz, &mx, &my, &mz, &half}) a->assign(np, 0.0);
+}
+
+ContactHistory Simulation::PairList::history_at(std::size_t p) const {
+  ContactHistory h;
+  h.shear_force = Lane3(hfx[p], hfy[p], hfz[p]);
+  h.rolling_moment = Lane3(hmx[p], hmy[p], hmz[p]);
+  return h;
+}
+
+void Simulation::PairList::set_history_at(std::size_t p, const ContactHistory& h, double sign) {
+  hfx[p] = sign * h.shear_force.x(); hfy[p] = sign * h.shear_force.y(); hfz[p] = sign * h.shear_force.z();
+  hmx[p] = sign * h.rolling_moment.x(); hmy[p] = sign * h.rolling_moment.y(); hmz[p] = sign * h.rolling_moment.z();
+}
+
 void Simulation::archive_history() {
   if (archived_) return;  // already archived since the last rebuild (particle change)
   archive_ = history();  // sorted by (a, b)
@@ -102,18 +140,24 @@ std::vector<Simulation::HistoryEntry> Simulation::history() const {
   std::vector<HistoryEntry> out;
   if (archived_) return archive_;  // list is stale; the archive is the truth
   const auto& id = particles.id;
-  const std::size_t n = std::min(particles.size(), pair_off_.empty() ? 0 : pair_off_.size() - 1);
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
-      const ContactHistory h = pair_history_at(p);
+  // a crushed particle's contacts die with it (their slots hold its fragments now)
+  auto renewed = [&](std::size_t k) { return k < renewed_.size() && renewed_[k]; };
+  auto add_pairs = [&](const PairList& L) {
+    for (std::size_t p = 0; p < L.size(); ++p) {
+      if (renewed(L.i[p]) || renewed(L.j[p])) continue;
+      const ContactHistory h = L.history_at(p);
       if (is_zero(h)) continue;
-      const ParticleId a = id[i], b = id[pair_j_[p]];
+      const ParticleId a = id[L.i[p]], b = id[L.j[p]];
       if (a < b) out.push_back({a, b, h});
       else out.push_back({b, a, {-h.shear_force, -h.rolling_moment}});
     }
+  };
+  add_pairs(direct_);
+  add_pairs(cross_);
+  const std::size_t n = std::min(particles.size(), wc_off_.empty() ? 0 : wc_off_.size() - 1);
+  for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c)
-      if (!is_zero(wc_hist_[c])) out.push_back({id[i], -1 - ParticleId(wc_wall_[c]), wc_hist_[c]});
-  }
+      if (!renewed(i) && !is_zero(wc_hist_[c])) out.push_back({id[i], -1 - ParticleId(wc_wall_[c]), wc_hist_[c]});
   std::sort(out.begin(), out.end(), entry_less);
   return out;
 }
@@ -134,14 +178,18 @@ void Simulation::set_history(std::vector<HistoryEntry> entries) {
 
 bool Simulation::pair_history(ParticleId a, ParticleId b, ContactHistory& out) const {
   const std::int64_t ia = particles.index_of(a), ib = particles.index_of(b);
-  if (ia < 0 || ib < 0 || archived_ || pair_off_.empty()) return false;
-  const std::int64_t i = std::min(ia, ib), j = std::max(ia, ib);
-  for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
-    if (pair_j_[p] != j) continue;
-    out = pair_history_at(p);
+  if (ia < 0 || ib < 0 || archived_ || pair_off_.empty() || !fragments_.empty()) return false;
+  const std::uint32_t i = static_cast<std::uint32_t>(std::min(ia, ib)), j = static_cast<std::uint32_t>(std::max(ia, ib));
+  auto found = [&](const PairList& L, std::size_t p) {
+    out = L.history_at(p);
     if (i != ia) { out.shear_force = -out.shear_force; out.rolling_moment = -out.rolling_moment; }
     return true;
-  }
+  };
+  if (i + 1 < pair_off_.size())
+    for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p)
+      if (direct_.j[p] == j) return found(direct_, p);
+  for (std::size_t p = 0; p < cross_.size(); ++p)
+    if (cross_.i[p] == i && cross_.j[p] == j) return found(cross_, p);
   return false;
 }
 
@@ -158,14 +206,14 @@ bool Simulation::needs_rebuild() const {
   const std::size_t n = particles.size();
   const Vec3* x = particles.x.data();
   const Vec3* xb = x_build_.data();
-#pragma omp parallel for schedule(static) reduction(max : max_p2)
+#pragma omp parallel for schedule(static) reduction(max : max_p2) if (parallel_)
   for (std::size_t k = 0; k < n; ++k) max_p2 = std::max(max_p2, (x[k] - xb[k]).squaredNorm());
   const double max_p = std::sqrt(max_p2);
   // Radii that grew since the build (fragments) use up the skin like a displacement.
   double max_dr = 0.0;
   const double* r = particles.r.data();
   const double* rb = r_build_.data();
-#pragma omp parallel for schedule(static) reduction(max : max_dr)
+#pragma omp parallel for schedule(static) reduction(max : max_dr) if (parallel_)
   for (std::size_t k = 0; k < n; ++k) max_dr = std::max(max_dr, r[k] - rb[k]);
   double max_w = 0.0;
   for (std::size_t k = 0; k < walls.size(); ++k)
@@ -328,7 +376,7 @@ void Simulation::build_pairs() {
   // its own buffer; the blocks are then concatenated in i order, so the list is the same
   // whatever the thread count.
   pair_off_.assign(n + 1, 0);
-#pragma omp parallel
+#pragma omp parallel if (parallel_)
   {
 #ifdef _OPENMP
     const std::size_t t = static_cast<std::size_t>(omp_get_thread_num()),
@@ -352,52 +400,90 @@ void Simulation::build_pairs() {
     build_block_[t] = b;
     if (t + 1 == nt) build_block_[nt] = n;
   }
-  for (std::size_t i = 0; i < n; ++i) pair_off_[i + 1] += pair_off_[i];
-  const std::size_t np = pair_off_[n];
-  for (auto* a : {&pair_i_, &pair_j_}) a->resize(np);
-  pair_shift_.resize(np);
-  for (auto* a : {&hfx_, &hfy_, &hfz_, &hmx_, &hmy_, &hmz_}) a->assign(np, 0.0);
-  for (auto* a : {&pair_damp_n_, &pair_damp_s_}) a->resize(np);
-  for (auto* a : {&pfx_, &pfy_, &pfz_, &ptx_, &pty_, &ptz_, &pqx_, &pqy_, &pqz_, &psxx_, &psyy_, &pszz_,
-                  &psyz_, &psxz_, &psxy_, &phalf_, &pnx_, &pny_, &pnz_, &pcx_, &pcy_, &pcz_, &pmx_,
-                  &pmy_, &pmz_})
-    a->assign(np, 0.0);
-  pair_touch_.assign(np, 0);
-  const auto& id = particles.id;
-  const std::size_t nblocks = build_buf_.size();
-#pragma omp parallel for schedule(static)
-  for (std::size_t t = 0; t < nblocks; ++t) {
+  const std::size_t nthreads = build_buf_.size();
+  // Slabs: S contiguous ranges of the cell-sorted storage with equal particle counts. A
+  // slab at least one grid layer thick (along the slowest axis of the cell index) holds
+  // every partner j > i of its particles except those in the next slab and, on a periodic
+  // axis, the wrap-around ones; S a multiple of 4 keeps both phases' halves equal on 2 or
+  // 4 threads. Unsorted storage or fewer than 5 layers: one slab (a serial pass).
+  std::size_t nslab = 1;
+  if (sorted && n > 0) {
+    const int axis = g.n[2] > 1 ? 2 : (g.n[1] > 1 ? 1 : 0);
+    const int layers = g.n[axis];
+    if (layers >= 5) nslab = static_cast<std::size_t>(4 * ((layers - 1) / 4));
+  }
+  slab_.resize(nslab + 1);
+  for (std::size_t s = 0; s <= nslab; ++s) slab_[s] = static_cast<std::uint32_t>(n * s / nslab);
+  std::vector<std::uint32_t> slab_of(n);
+  for (std::size_t s = 0; s < nslab; ++s)
+    std::fill(slab_of.begin() + slab_[s], slab_of.begin() + slab_[s + 1], static_cast<std::uint32_t>(s));
+  auto is_direct = [&](std::size_t i, std::uint32_t j) { return slab_of[j] - slab_of[i] <= 1u; };
+
+  // Count each i's direct and cross candidates, then place them (i order, search order).
+  std::vector<std::uint32_t> xoff(n + 1, 0);
+#pragma omp parallel for schedule(static) if (parallel_)
+  for (std::size_t t = 0; t < nthreads; ++t) {
     const auto& buf = build_buf_[t];
     std::size_t q = 0;
     for (std::size_t i = build_block_[t]; i < build_block_[t + 1]; ++i) {
-      for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p, ++q) {
+      const std::uint32_t total = pair_off_[i + 1];
+      std::uint32_t direct = 0;
+      for (std::uint32_t k = 0; k < total; ++k, ++q) direct += is_direct(i, buf[q].j);
+      pair_off_[i + 1] = direct;
+      xoff[i + 1] = total - direct;
+    }
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    pair_off_[i + 1] += pair_off_[i];
+    xoff[i + 1] += xoff[i];
+  }
+  direct_.resize(pair_off_[n]);
+  cross_.resize(xoff[n]);
+  const auto& id = particles.id;
+#pragma omp parallel for schedule(static) if (parallel_)
+  for (std::size_t t = 0; t < nthreads; ++t) {
+    const auto& buf = build_buf_[t];
+    std::size_t q = 0;
+    for (std::size_t i = build_block_[t]; i < build_block_[t + 1]; ++i) {
+      std::uint32_t pd = pair_off_[i], pc = xoff[i];
+      const std::uint32_t total = (pair_off_[i + 1] - pair_off_[i]) + (xoff[i + 1] - xoff[i]);
+      for (std::uint32_t k = 0; k < total; ++k, ++q) {
         const std::uint32_t j = buf[q].j;
-        pair_i_[p] = static_cast<std::uint32_t>(i);
-        pair_j_[p] = j;
-        pair_shift_[p] = buf[q].shift;
+        PairList& L = is_direct(i, j) ? direct_ : cross_;
+        const std::uint32_t p = is_direct(i, j) ? pd++ : pc++;
+        L.i[p] = static_cast<std::uint32_t>(i);
+        L.j[p] = j;
+        L.shift[p] = buf[q].shift;
         // inertial masses: the dashpot is a fraction of the critical damping of the
         // oscillator the integrator sees (fragments carry an inertial-mass scale)
         const double m_eff = effective(particles.mass_scale[i] * particles.m[i], particles.mass_scale[j] * particles.m[j]);
-        pair_damp_n_[p] = dashpot_coefficient(params.contact.beta_n, m_eff, params.contact.kn);
-        pair_damp_s_[p] = dashpot_coefficient(params.contact.beta_s, m_eff, params.contact.ks);
+        L.damp_n[p] = dashpot_coefficient(params.contact.beta_n, m_eff, params.contact.kn);
+        L.damp_s[p] = dashpot_coefficient(params.contact.beta_s, m_eff, params.contact.ks);
         const ParticleId a = id[i], b = id[j];
-        if (const HistoryEntry* e = find_archived(std::min(a, b), std::max(a, b))) {
-          const double sgn = a < b ? 1.0 : -1.0;
-          hfx_[p] = sgn * e->h.shear_force.x(); hfy_[p] = sgn * e->h.shear_force.y(); hfz_[p] = sgn * e->h.shear_force.z();
-          hmx_[p] = sgn * e->h.rolling_moment.x(); hmy_[p] = sgn * e->h.rolling_moment.y(); hmz_[p] = sgn * e->h.rolling_moment.z();
-        }
+        if (const HistoryEntry* e = find_archived(std::min(a, b), std::max(a, b)))
+          L.set_history_at(p, e->h, a < b ? 1.0 : -1.0);
       }
     }
   }
-  // reverse list
-  rev_off_.assign(n + 1, 0);
-  for (std::size_t p = 0; p < np; ++p) ++rev_off_[pair_j_[p] + 1];
-  for (std::size_t i = 0; i < n; ++i) rev_off_[i + 1] += rev_off_[i];
-  rev_pair_.resize(np);
-  std::vector<std::uint32_t> fill(rev_off_.begin(), rev_off_.end() - 1);
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) rev_pair_[fill[pair_j_[p]]++] = p;
+  index_cross();
+}
 
+// Per particle, its cross pairs in pair order (as i: 2p, as j: 2p + 1), and their result slots.
+void Simulation::index_cross() {
+  const std::size_t n = particles.size();
+  const std::size_t nc = cross_.size();
+  xoff_.assign(n + 1, 0);
+  for (std::size_t p = 0; p < nc; ++p) { ++xoff_[cross_.i[p] + 1]; ++xoff_[cross_.j[p] + 1]; }
+  for (std::size_t i = 0; i < n; ++i) xoff_[i + 1] += xoff_[i];
+  xref_.resize(2 * nc);
+  std::vector<std::uint32_t> fill(xoff_.begin(), xoff_.end() - 1);
+  for (std::size_t p = 0; p < nc; ++p) {
+    xref_[fill[cross_.i[p]]++] = static_cast<std::uint32_t>(2 * p);
+    xref_[fill[cross_.j[p]]++] = static_cast<std::uint32_t>(2 * p + 1);
+  }
+  for (auto* a : {&xfx_, &xfy_, &xfz_, &xtix_, &xtiy_, &xtiz_, &xtjx_, &xtjy_, &xtjz_, &xsxx_, &xsyy_, &xszz_,
+                  &xsyz_, &xsxz_, &xsxy_, &xai_, &xaj_})
+    a->assign(nc, 0.0);
 }
 
 void Simulation::build_wall_candidates() {
@@ -429,6 +515,7 @@ void Simulation::build_wall_candidates() {
 }
 
 void Simulation::rebuild() {
+  parallel_ = particles.size() >= params.min_parallel_particles;
   archive_history();
   index_archive();
   wrap_periodic();
@@ -437,6 +524,8 @@ void Simulation::rebuild() {
   archive_.clear();
   archive_first_.clear();
   archived_ = false;
+  fragments_.clear();
+  renewed_.clear();
   x_build_ = particles.x;
   r_build_ = particles.r;
   wall_build_.resize(walls.size());
@@ -446,14 +535,121 @@ void Simulation::rebuild() {
   ++rebuilds_;
 }
 
+void Simulation::note_fragments(std::size_t k, const Vec3& parent_centre, std::size_t first_new, int count) {
+  if (renewed_.size() <= k) renewed_.resize(k + 1, 0);
+  renewed_[k] = 1;
+  fragments_.push_back({static_cast<std::uint32_t>(k), static_cast<std::uint32_t>(first_new),
+                        static_cast<std::uint32_t>(count), parent_centre});
+}
+
+namespace {
+// The periodic image code of −s for the code of s (two bits per axis, value + 1).
+std::int32_t negate_shift(std::int32_t code) {
+  std::int32_t out = 0;
+  for (int a = 0; a < 3; ++a) out |= (2 - ((code >> (2 * a)) & 3)) << (2 * a);
+  return out;
+}
+}  // namespace
+
+// The list after crushes, without a search. Every pair with a crushed particle's slot
+// loses its history (it now holds the first fragment); each such pair (a, b) also stands
+// for the pairs between all fragments of a and all of b, appended to cross_, with the
+// siblings' pairs; the appended particles get the crushed one's wall candidates. Each
+// fragment's skin reference is the crushed particle's, shifted by the fragment's offset
+// o from its centre, with radius R_build − |o|: a sphere inside the crushed one's at the
+// build, so the skin criterion covers the fragment as if it had been in the search.
+void Simulation::patch_fragments() {
+  const std::size_t n = particles.size();
+  const std::size_t n_old = x_build_.size();
+  std::vector<std::int32_t> group(n, -1);
+  for (std::size_t g = 0; g < fragments_.size(); ++g) group[fragments_[g].slot] = static_cast<std::int32_t>(g);
+  auto members = [&](std::uint32_t k, std::uint32_t out[5]) {
+    out[0] = k;
+    const std::int32_t g = group[k];
+    if (g < 0) return 1;
+    const Fragments& fr = fragments_[static_cast<std::size_t>(g)];
+    for (std::uint32_t c = 0; c < fr.count; ++c) out[1 + c] = fr.first_new + c;
+    return 1 + static_cast<int>(fr.count);
+  };
+  auto damping = [&](std::uint32_t a, std::uint32_t b, double& dn, double& ds) {
+    const double m_eff = effective(particles.mass_scale[a] * particles.m[a], particles.mass_scale[b] * particles.m[b]);
+    dn = dashpot_coefficient(params.contact.beta_n, m_eff, params.contact.kn);
+    ds = dashpot_coefficient(params.contact.beta_s, m_eff, params.contact.ks);
+  };
+  auto add_pair = [&](std::uint32_t a, std::uint32_t b, std::int32_t code) {
+    double dn, ds;
+    damping(a, b, dn, ds);
+    if (a < b) cross_.append(a, b, code, dn, ds);
+    else cross_.append(b, a, negate_shift(code), dn, ds);
+  };
+  const std::size_t listed[2] = {direct_.size(), cross_.size()};  // appended pairs are new already
+  for (int l = 0; l < 2; ++l) {
+    PairList* L = l == 0 ? &direct_ : &cross_;
+    for (std::size_t p = 0; p < listed[l]; ++p) {
+      const std::uint32_t a = L->i[p], b = L->j[p];
+      if (group[a] < 0 && group[b] < 0) continue;
+      L->set_history_at(p, ContactHistory{}, 1.0);
+      damping(a, b, L->damp_n[p], L->damp_s[p]);
+      std::uint32_t ma[5], mb[5];
+      const int na = members(a, ma), nb = members(b, mb);
+      const std::int32_t code = L->shift[p];
+      for (int u = 0; u < na; ++u)
+        for (int v = 0; v < nb; ++v)
+          if (u > 0 || v > 0) add_pair(ma[u], mb[v], code);
+    }
+  }
+  constexpr std::int32_t kNoShift = 1 | (1 << 2) | (1 << 4);
+  x_build_.resize(n);
+  r_build_.resize(n);
+  std::vector<std::uint32_t> wc_parent(n - n_old, 0);  // appended slot -> slot whose walls it takes
+  for (const Fragments& fr : fragments_) {
+    std::uint32_t m[5];
+    const int nm = members(fr.slot, m);
+    for (int u = 0; u < nm; ++u)
+      for (int v = u + 1; v < nm; ++v) add_pair(m[u], m[v], kNoShift);
+    const Vec3 xb = x_build_[fr.slot];
+    const double rb = r_build_[fr.slot];
+    for (int u = 0; u < nm; ++u) {
+      const Vec3 o = particles.x[m[u]] - fr.parent_centre;
+      x_build_[m[u]] = xb + o;
+      r_build_[m[u]] = rb - o.norm();
+      if (m[u] >= n_old) wc_parent[m[u] - n_old] = fr.slot;
+    }
+    for (std::uint32_t c = wc_off_[fr.slot]; c < wc_off_[fr.slot + 1]; ++c) wc_hist_[c] = ContactHistory{};
+  }
+  // wall candidates of the appended slots, in slot order
+  for (std::size_t k = n_old; k < n; ++k) {
+    const std::uint32_t from = wc_parent[k - n_old];
+    for (std::uint32_t c = wc_off_[from]; c < wc_off_[from + 1]; ++c) wc_wall_.push_back(wc_wall_[c]);
+    wc_off_.push_back(static_cast<std::uint32_t>(wc_wall_.size()));
+  }
+  const std::size_t nwc = wc_wall_.size();
+  wc_hist_.resize(nwc, ContactHistory{});
+  wc_f_.resize(nwc); wc_m_.resize(nwc); wc_n_.resize(nwc); wc_point_.resize(nwc); wc_a_.resize(nwc);
+  wc_touch_.resize(nwc, 0);
+  index_cross();
+  fragments_.clear();
+  renewed_.clear();
+  parallel_ = particles.size() >= params.min_parallel_particles;
+  ++patches_;
+}
+
 // ---------------------------------------------------------------- forces
 
-ContactHistory Simulation::pair_history_at(std::size_t p) const {
-  ContactHistory h;
-  h.shear_force = Lane3(hfx_[p], hfy_[p], hfz_[p]);
-  h.rolling_moment = Lane3(hmx_[p], hmy_[p], hmz_[p]);
-  return h;
-}
+namespace {
+
+// What the pair law gives one chunk of pairs, on the stack (L1) between the vectorised law
+// and the sums: force on i [N] (j gets −F), torques on i and on j (lever arm × force +
+// rolling moment) [N·m], sym(n ⊗ F) [N] and the lever arms a_i = R_i − δ/2, a_j = R_j − δ/2
+// [m] (a_i·sym(n ⊗ F) is the stress·volume of i, and of j with a_j, since (x_c − x_j) ⊗ (−F)
+// = a_j·n ⊗ F). Exact zeros for pairs that do not touch.
+struct PairChunk {
+  static constexpr int kSize = 64;
+  alignas(64) double fx[kSize], fy[kSize], fz[kSize];
+  alignas(64) double tix[kSize], tiy[kSize], tiz[kSize], tjx[kSize], tjy[kSize], tjz[kSize];
+  alignas(64) double sxx[kSize], syy[kSize], szz[kSize], syz[kSize], sxz[kSize], sxy[kSize];
+  alignas(64) double ai[kSize], aj[kSize];
+};
 
 // The flat pair kernel (miniMD style): one contact per iteration, no branches, every
 // array its own pointer, so GCC vectorises it with gathers from the particle arrays.
@@ -463,35 +659,31 @@ struct PairKernelArgs {
   const std::int32_t* shift;
   const double *dn, *ds;
   double *hfx, *hfy, *hfz, *hmx, *hmy, *hmz;
-  double *fx, *fy, *fz, *tx, *ty, *tz, *qx, *qy, *qz;  // force on i, torque on i, torque on j
-  double *sxx, *syy, *szz, *syz, *sxz, *sxy, *half;  // sym(n ⊗ F), δ/2
-  double *nx, *ny, *nz, *cx, *cy, *cz, *mx, *my, *mz;  // records
   std::uint32_t* touch;
+  double *fx, *fy, *fz, *nx, *ny, *nz, *cx, *cy, *cz, *mx, *my, *mz, *half;  // records
 };
 
 template <bool Record>
-static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp_in, double dt, double lx,
-                        double ly, double lz, double ux, double uy, double uz) {
+void pair_kernel(const PairKernelArgs& a, std::size_t p0, int np, const ContactParams& cp_in, double dt,
+                 const Lane3& len, const Lane3& rate, PairChunk& out) {
   const double* __restrict x = a.x;
   const double* __restrict v = a.v;
   const double* __restrict w = a.w;
   const double* __restrict r = a.r;
-  const std::uint32_t* __restrict pi = a.pi;
-  const std::uint32_t* __restrict pj = a.pj;
-  const std::int32_t* __restrict shift = a.shift;
-  const double *__restrict dn = a.dn, *__restrict ds = a.ds;
-  double *__restrict hfx = a.hfx, *__restrict hfy = a.hfy, *__restrict hfz = a.hfz;
-  double *__restrict hmx = a.hmx, *__restrict hmy = a.hmy, *__restrict hmz = a.hmz;
-  double *__restrict fx = a.fx, *__restrict fy = a.fy, *__restrict fz = a.fz;
-  double *__restrict tx = a.tx, *__restrict ty = a.ty, *__restrict tz = a.tz;
-  double *__restrict qx = a.qx, *__restrict qy = a.qy, *__restrict qz = a.qz;
-  double *__restrict sxx = a.sxx, *__restrict syy = a.syy, *__restrict szz = a.szz;
-  double *__restrict syz = a.syz, *__restrict sxz = a.sxz, *__restrict sxy = a.sxy;
-  double *__restrict half = a.half;
-  double *__restrict nx = a.nx, *__restrict ny = a.ny, *__restrict nz = a.nz;
-  double *__restrict cx = a.cx, *__restrict cy = a.cy, *__restrict cz = a.cz;
-  double *__restrict mx = a.mx, *__restrict my = a.my, *__restrict mz = a.mz;
-  std::uint32_t* __restrict touch = a.touch;
+  const std::uint32_t* __restrict pi = a.pi + p0;
+  const std::uint32_t* __restrict pj = a.pj + p0;
+  const std::int32_t* __restrict shift = a.shift + p0;
+  const double *__restrict dn = a.dn + p0, *__restrict ds = a.ds + p0;
+  double *__restrict hfx = a.hfx + p0, *__restrict hfy = a.hfy + p0, *__restrict hfz = a.hfz + p0;
+  double *__restrict hmx = a.hmx + p0, *__restrict hmy = a.hmy + p0, *__restrict hmz = a.hmz + p0;
+  std::uint32_t* __restrict touch = a.touch + p0;
+  double *__restrict fx = out.fx, *__restrict fy = out.fy, *__restrict fz = out.fz;
+  double *__restrict tix = out.tix, *__restrict tiy = out.tiy, *__restrict tiz = out.tiz;
+  double *__restrict tjx = out.tjx, *__restrict tjy = out.tjy, *__restrict tjz = out.tjz;
+  double *__restrict sxx = out.sxx, *__restrict syy = out.syy, *__restrict szz = out.szz;
+  double *__restrict syz = out.syz, *__restrict sxz = out.sxz, *__restrict sxy = out.sxy;
+  double *__restrict oai = out.ai, *__restrict oaj = out.aj;
+  const double lx = len.x(), ly = len.y(), lz = len.z(), ux = rate.x(), uy = rate.y(), uz = rate.z();
   const ContactParams cp = cp_in;  // a local copy: the stores below cannot alias it
 #pragma GCC ivdep
   for (int p = 0; p < np; ++p) {
@@ -508,7 +700,7 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
     ContactKinematics k;
     k.n = d * (1.0 / dist);
     k.overlap = t ? rs - dist : 0.0;
-    const double ai = ri - 0.5 * k.overlap, aj = rj - 0.5 * k.overlap;  // the gather recomputes these from δ/2
+    const double ai = ri - 0.5 * k.overlap, aj = rj - 0.5 * k.overlap;
     const Lane3 vi(v[i3], v[i3 + 1], v[i3 + 2]), wi(w[i3], w[i3 + 1], w[i3 + 2]);
     const Lane3 vj(v[j3] + shx * ux, v[j3 + 1] + shy * uy, v[j3 + 2] + shz * uz);
     const Lane3 wj(w[j3], w[j3 + 1], w[j3 + 2]);
@@ -528,85 +720,131 @@ static void pair_kernel(const PairKernelArgs& a, int np, const ContactParams& cp
     const Lane3 nxf = n.cross(F);
     const Lane3 ti = ai * nxf + res.moment, tj = aj * nxf - res.moment;
     fx[p] = t ? F.x() : 0.0; fy[p] = t ? F.y() : 0.0; fz[p] = t ? F.z() : 0.0;
-    tx[p] = t ? ti.x() : 0.0; ty[p] = t ? ti.y() : 0.0; tz[p] = t ? ti.z() : 0.0;
-    qx[p] = t ? tj.x() : 0.0; qy[p] = t ? tj.y() : 0.0; qz[p] = t ? tj.z() : 0.0;
+    tix[p] = t ? ti.x() : 0.0; tiy[p] = t ? ti.y() : 0.0; tiz[p] = t ? ti.z() : 0.0;
+    tjx[p] = t ? tj.x() : 0.0; tjy[p] = t ? tj.y() : 0.0; tjz[p] = t ? tj.z() : 0.0;
     sxx[p] = t ? n.x() * F.x() : 0.0;
     syy[p] = t ? n.y() * F.y() : 0.0;
     szz[p] = t ? n.z() * F.z() : 0.0;
     syz[p] = t ? 0.5 * (n.y() * F.z() + n.z() * F.y()) : 0.0;
     sxz[p] = t ? 0.5 * (n.x() * F.z() + n.z() * F.x()) : 0.0;
     sxy[p] = t ? 0.5 * (n.x() * F.y() + n.y() * F.x()) : 0.0;
-    half[p] = t ? 0.5 * k.overlap : 0.0;
-    if constexpr (Record) {
-      nx[p] = t ? n.x() : 0.0; ny[p] = t ? n.y() : 0.0; nz[p] = t ? n.z() : 0.0;
-      cx[p] = t ? x[i3] + ai * n.x() : 0.0;
-      cy[p] = t ? x[i3 + 1] + ai * n.y() : 0.0;
-      cz[p] = t ? x[i3 + 2] + ai * n.z() : 0.0;
-      mx[p] = t ? res.moment.x() : 0.0; my[p] = t ? res.moment.y() : 0.0; mz[p] = t ? res.moment.z() : 0.0;
-    }
+    oai[p] = ai;
+    oaj[p] = aj;
     touch[p] = t;
+    if constexpr (Record) {
+      const std::size_t q = p0 + static_cast<std::size_t>(p);
+      a.fx[q] = t ? F.x() : 0.0; a.fy[q] = t ? F.y() : 0.0; a.fz[q] = t ? F.z() : 0.0;
+      a.nx[q] = t ? n.x() : 0.0; a.ny[q] = t ? n.y() : 0.0; a.nz[q] = t ? n.z() : 0.0;
+      a.cx[q] = t ? x[i3] + ai * n.x() : 0.0;
+      a.cy[q] = t ? x[i3 + 1] + ai * n.y() : 0.0;
+      a.cz[q] = t ? x[i3 + 2] + ai * n.z() : 0.0;
+      a.mx[q] = t ? res.moment.x() : 0.0; a.my[q] = t ? res.moment.y() : 0.0; a.mz[q] = t ? res.moment.z() : 0.0;
+      a.half[q] = t ? 0.5 * k.overlap : 0.0;
+    }
   }
 }
 
-// Pass 1: every candidate pair, flat over the pair arrays, each writing only its own slot
-// (so the loop vectorises and threads never share a slot). Pairs not touching get zero
-// results and release their history.
-void Simulation::compute_pair_forces(bool record) {
-  const std::size_t np = pair_j_.size();
-  const Vec3 len = domain.length(time_), lrate = domain.length_rate(time_);
-  const double lx = len[0], ly = len[1], lz = len[2];
-  const double ux = lrate[0], uy = lrate[1], uz = lrate[2];
-  const double dt = params.dt;
-  const ContactParams cp = params.contact;
+void add_scaled(Sym3& s, double a, double xx, double yy, double zz, double yz, double xz, double xy) {
+  s.xx += a * xx; s.yy += a * yy; s.zz += a * zz; s.yz += a * yz; s.xz += a * xz; s.xy += a * xy;
+}
+
+}  // namespace
+
+// Pair forces over one list, in chunks: the law into a PairChunk, then `use(chunk, p0, n)`.
+template <class Use>
+void Simulation::for_pair_chunks(PairList& L, std::size_t begin, std::size_t end, bool record, Use&& use) {
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
-  const double* __restrict x = particles.x.data()->data();
-  const double* __restrict v = particles.v.data()->data();
-  const double* __restrict w = particles.w.data()->data();
-  const double* __restrict r = particles.r.data();
-  const std::uint32_t* __restrict pi = pair_i_.data();
-  const std::uint32_t* __restrict pj = pair_j_.data();
-  const double *__restrict dn = pair_damp_n_.data(), *__restrict ds = pair_damp_s_.data();
-  double *__restrict hfx = hfx_.data(), *__restrict hfy = hfy_.data(), *__restrict hfz = hfz_.data();
-  double *__restrict hmx = hmx_.data(), *__restrict hmy = hmy_.data(), *__restrict hmz = hmz_.data();
-  std::uint32_t* __restrict touch = pair_touch_.data();
-
-#pragma omp parallel for schedule(static)
-  for (std::size_t b = 0; b < np; b += 256) {
-    const int e = static_cast<int>(std::min(np, b + 256) - b);
-    auto at = [b](std::vector<double>& v) { return v.data() + b; };
-    PairKernelArgs k{x, v, w, r, pi + b, pj + b, pair_shift_.data() + b, dn + b, ds + b,
-                     hfx + b, hfy + b, hfz + b, hmx + b, hmy + b, hmz + b,
-                     at(pfx_), at(pfy_), at(pfz_), at(ptx_), at(pty_), at(ptz_), at(pqx_), at(pqy_), at(pqz_),
-                     at(psxx_), at(psyy_), at(pszz_), at(psyz_), at(psxz_), at(psxy_), at(phalf_),
-                     at(pnx_), at(pny_), at(pnz_), at(pcx_), at(pcy_), at(pcz_), at(pmx_), at(pmy_), at(pmz_),
-                     touch + b};
-    if (record) pair_kernel<true>(k, e, cp, dt, lx, ly, lz, ux, uy, uz);
-    else pair_kernel<false>(k, e, cp, dt, lx, ly, lz, ux, uy, uz);
+  const Lane3 len = domain.length(time_), rate = domain.length_rate(time_);
+  if (record) L.ensure_records();
+  const PairKernelArgs k{particles.x.data()->data(), particles.v.data()->data(), particles.w.data()->data(),
+                         particles.r.data(), L.i.data(), L.j.data(), L.shift.data(), L.damp_n.data(),
+                         L.damp_s.data(), L.hfx.data(), L.hfy.data(), L.hfz.data(), L.hmx.data(), L.hmy.data(),
+                         L.hmz.data(), L.touch.data(), L.fx.data(), L.fy.data(), L.fz.data(), L.nx.data(),
+                         L.ny.data(), L.nz.data(), L.cx.data(), L.cy.data(), L.cz.data(), L.mx.data(),
+                         L.my.data(), L.mz.data(), L.half.data()};
+  PairChunk c;
+  for (std::size_t p0 = begin; p0 < end; p0 += PairChunk::kSize) {
+    const int m = static_cast<int>(std::min(end - p0, static_cast<std::size_t>(PairChunk::kSize)));
+    if (record) pair_kernel<true>(k, p0, m, params.contact, params.dt, len, rate, c);
+    else pair_kernel<false>(k, p0, m, params.contact, params.dt, len, rate, c);
+    use(c, p0, m);
   }
 }
 
-void Simulation::add_pair_stress(Sym3& s, std::size_t p, double arm) const {
-  s.xx += arm * psxx_[p]; s.yy += arm * psyy_[p]; s.zz += arm * pszz_[p];
-  s.yz += arm * psyz_[p]; s.xz += arm * psxz_[p]; s.xy += arm * psxy_[p];
+// Pass 1: the direct pairs slab by slab, even slabs in parallel, then odd ones; each pair
+// adds into both of its particles (a slab's pairs reach its own slab and the next only).
+// Then the cross pairs, each into its own result slot. Pairs not touching add exact zeros
+// and release their history.
+void Simulation::compute_pair_forces(bool record) {
+  const std::size_t n = particles.size();
+  double* __restrict f = particles.f.data()->data();
+  double* __restrict tq = particles.t.data()->data();
+  Sym3* __restrict s = particles.stress.data();
+#pragma omp parallel for schedule(static) if (parallel_)
+  for (std::size_t i = 0; i < n; ++i) {
+    particles.f[i].setZero();
+    particles.t[i].setZero();
+    particles.stress[i] = Sym3{};
+  }
+  const std::size_t nslab = slab_.size() - 1;
+  const std::uint32_t* pi = direct_.i.data();
+  const std::uint32_t* pj = direct_.j.data();
+  auto add_direct = [&](const PairChunk& c, std::size_t p0, int m) {
+    for (int q = 0; q < m; ++q) {
+      const std::size_t i = pi[p0 + q], j = pj[p0 + q], i3 = 3 * i, j3 = 3 * j;
+      f[i3] += c.fx[q]; f[i3 + 1] += c.fy[q]; f[i3 + 2] += c.fz[q];
+      f[j3] -= c.fx[q]; f[j3 + 1] -= c.fy[q]; f[j3 + 2] -= c.fz[q];
+      tq[i3] += c.tix[q]; tq[i3 + 1] += c.tiy[q]; tq[i3 + 2] += c.tiz[q];
+      tq[j3] += c.tjx[q]; tq[j3 + 1] += c.tjy[q]; tq[j3 + 2] += c.tjz[q];
+      add_scaled(s[i], c.ai[q], c.sxx[q], c.syy[q], c.szz[q], c.syz[q], c.sxz[q], c.sxy[q]);
+      add_scaled(s[j], c.aj[q], c.sxx[q], c.syy[q], c.szz[q], c.syz[q], c.sxz[q], c.sxy[q]);
+    }
+  };
+  for (std::size_t phase = 0; phase < 2; ++phase) {
+#pragma omp parallel for schedule(static) if (parallel_)
+    for (std::size_t sl = phase; sl < nslab; sl += 2)
+      for_pair_chunks(direct_, pair_off_[slab_[sl]], pair_off_[slab_[sl + 1]], record, add_direct);
+  }
+  const std::size_t nc = cross_.size();
+  auto store_cross = [&](const PairChunk& c, std::size_t p0, int m) {
+    for (int q = 0; q < m; ++q) {
+      const std::size_t p = p0 + q;
+      xfx_[p] = c.fx[q]; xfy_[p] = c.fy[q]; xfz_[p] = c.fz[q];
+      xtix_[p] = c.tix[q]; xtiy_[p] = c.tiy[q]; xtiz_[p] = c.tiz[q];
+      xtjx_[p] = c.tjx[q]; xtjy_[p] = c.tjy[q]; xtjz_[p] = c.tjz[q];
+      xsxx_[p] = c.sxx[q]; xsyy_[p] = c.syy[q]; xszz_[p] = c.szz[q];
+      xsyz_[p] = c.syz[q]; xsxz_[p] = c.sxz[q]; xsxy_[p] = c.sxy[q];
+      xai_[p] = c.ai[q]; xaj_[p] = c.aj[q];
+    }
+  };
+  constexpr std::size_t kBlock = 16 * PairChunk::kSize;
+#pragma omp parallel for schedule(static) if (parallel_)
+  for (std::size_t b = 0; b < nc; b += kBlock) for_pair_chunks(cross_, b, std::min(nc, b + kBlock), record, store_cross);
 }
 
-// Pass 2, per particle in a fixed order: its own pairs (as i), its wall candidates, then
-// the pairs where it is j. Sums force, torque (lever arm × force + rolling moment) and
-// the average stress (1/V)·Σ sym((x_c − x_p) ⊗ F); then the wall loads, serially.
+// Pass 2, per particle in a fixed order: its cross pairs, its wall candidates; then the
+// stress divided by the particle volume, and the wall loads, serially.
 void Simulation::compute_wall_forces_and_gather() {
   const std::size_t n = particles.size();
   const double dt = params.dt;
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_)
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3 xi = particles.x[i], vi = particles.v[i], wi = particles.w[i];
     const double ri = particles.r[i];
-    Vec3 f = Vec3::Zero(), t = Vec3::Zero();
-    Sym3 s;
-    // Pairs that do not touch hold exact zeros, so they are summed without a branch.
-    for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
-      f += Vec3(pfx_[p], pfy_[p], pfz_[p]);
-      t += Vec3(ptx_[p], pty_[p], ptz_[p]);
-      add_pair_stress(s, p, ri - phalf_[p]);
+    Vec3 f = particles.f[i], t = particles.t[i];
+    Sym3 s = particles.stress[i];
+    for (std::uint32_t q = xoff_[i]; q < xoff_[i + 1]; ++q) {
+      const std::uint32_t p = xref_[q] >> 1;
+      const Vec3 fp(xfx_[p], xfy_[p], xfz_[p]);
+      if (xref_[q] & 1u) {
+        f -= fp;
+        t += Vec3(xtjx_[p], xtjy_[p], xtjz_[p]);
+        add_scaled(s, xaj_[p], xsxx_[p], xsyy_[p], xszz_[p], xsyz_[p], xsxz_[p], xsxy_[p]);
+      } else {
+        f += fp;
+        t += Vec3(xtix_[p], xtiy_[p], xtiz_[p]);
+        add_scaled(s, xai_[p], xsxx_[p], xsyy_[p], xszz_[p], xsyz_[p], xsxz_[p], xsxy_[p]);
+      }
     }
     for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c) {
       const Wall& wl = walls[wc_wall_[c]];
@@ -639,12 +877,6 @@ void Simulation::compute_wall_forces_and_gather() {
       wc_a_[c] = ai;
       wc_point_[c] = xi + ai * nv;
     }
-    for (std::uint32_t q = rev_off_[i]; q < rev_off_[i + 1]; ++q) {
-      const std::uint32_t p = rev_pair_[q];
-      f -= Vec3(pfx_[p], pfy_[p], pfz_[p]);
-      t += Vec3(pqx_[p], pqy_[p], pqz_[p]);
-      add_pair_stress(s, p, ri - phalf_[p]);  // here i is the pair's second member
-    }
     s *= 1.0 / sphere_volume(ri);
     particles.f[i] = f;
     particles.t[i] = t;
@@ -671,7 +903,7 @@ void Simulation::integrate() {
   const DampingFrame frame = params.damping_frame;
   auto& P = particles;
   damping_w_.assign(alpha > 0.0 ? n : 0, 0.0);
-#pragma omp parallel for schedule(static)
+#pragma omp parallel for schedule(static) if (parallel_)
   for (std::size_t i = 0; i < n; ++i) {
     if (P.fixed[i]) continue;
     Vec3 f = P.f[i] + P.m[i] * g;  // gravity on the physical mass
@@ -705,6 +937,7 @@ void Simulation::integrate() {
 
 void Simulation::step() {
   if (!initialised_) init();
+  if (!fragments_.empty() && !force_rebuild_ && !archived_) patch_fragments();
   if (needs_rebuild()) rebuild();
   const bool record = params.record_contacts || record_next_;
   compute_pair_forces(record);
@@ -720,24 +953,23 @@ void Simulation::step() {
 
 std::vector<ContactRecord> Simulation::contacts() const {
   std::vector<ContactRecord> out;
-  const std::size_t n = std::min(particles.size(), pair_off_.empty() ? 0 : pair_off_.size() - 1);
+  const std::size_t n = std::min(particles.size(), wc_off_.empty() ? 0 : wc_off_.size() - 1);
   if (archived_) return out;  // particle set changed since the last force pass
-  if (!recorded_ && !pair_j_.empty())
+  if (!recorded_ && direct_.size() + cross_.size() > 0)
     throw std::logic_error("contacts(): the last step kept no contact records (record_next_step())");
-  for (std::size_t i = 0; i < n; ++i) {
-    for (std::uint32_t p = pair_off_[i]; p < pair_off_[i + 1]; ++p) {
-      if (!pair_touch_[p]) continue;
+  for (const PairList* L : {&direct_, &cross_}) {
+    for (std::size_t p = 0; p < L->size(); ++p) {
+      if (!L->touch[p]) continue;
       ContactRecord c;
-      c.id_i = particles.id[i];
-      c.id_j = particles.id[pair_j_[p]];
-      c.normal = Vec3(pnx_[p], pny_[p], pnz_[p]);
-      c.point = Vec3(pcx_[p], pcy_[p], pcz_[p]);
-      const Vec3 fp(pfx_[p], pfy_[p], pfz_[p]);
+      c.id_i = particles.id[L->i[p]];
+      c.id_j = particles.id[L->j[p]];
+      c.normal = Vec3(L->nx[p], L->ny[p], L->nz[p]);
+      c.point = Vec3(L->cx[p], L->cy[p], L->cz[p]);
+      const Vec3 fp(L->fx[p], L->fy[p], L->fz[p]);
       c.fn = -fp.dot(c.normal);
       c.ft = fp + c.fn * c.normal;
-      // rolling moment = torque on i − lever arm × force
-      c.moment = Vec3(pmx_[p], pmy_[p], pmz_[p]);
-      c.overlap = 2.0 * phalf_[p];
+      c.moment = Vec3(L->mx[p], L->my[p], L->mz[p]);
+      c.overlap = 2.0 * L->half[p];
       out.push_back(c);
     }
   }
@@ -777,9 +1009,10 @@ std::vector<ContactRecord> Simulation::contacts() const {
 std::vector<std::uint16_t> Simulation::coordination() const {
   const std::size_t n = particles.size();
   std::vector<std::uint16_t> z(n, 0);
-  if (archived_ || pair_off_.size() != n + 1) return z;
-  for (std::size_t p = 0; p < pair_j_.size(); ++p)
-    if (pair_touch_[p]) { ++z[pair_i_[p]]; ++z[pair_j_[p]]; }
+  if (archived_ || wc_off_.size() != n + 1) return z;
+  for (const PairList* L : {&direct_, &cross_})
+    for (std::size_t p = 0; p < L->size(); ++p)
+      if (L->touch[p]) { ++z[L->i[p]]; ++z[L->j[p]]; }
   for (std::size_t i = 0; i < n; ++i)
     for (std::uint32_t c = wc_off_[i]; c < wc_off_[i + 1]; ++c) z[i] += wc_touch_[c];
   return z;

@@ -42,6 +42,10 @@ struct SimulationParams {
   // Keep the contact normals and lever arms that contacts() reports, in every step. Long
   // runs switch this off and call record_next_step() before the steps they output.
   bool record_contacts = true;
+  // Below this many particles every loop runs on the calling thread: a step then takes
+  // well under a millisecond, and the barriers of its ~8 parallel regions would cost more
+  // than a second thread gains (docs/performance.md, "Threads"). Results do not depend on it.
+  std::size_t min_parallel_particles = 2000;
 };
 
 // One touching contact, as written to output. Particle pairs have wall = -1.
@@ -78,14 +82,23 @@ class Simulation {
   std::int64_t step_count() const { return steps_; }
   void set_clock(std::int64_t steps, double time) { steps_ = steps; time_ = time; }
   std::int64_t rebuild_count() const { return rebuilds_; }
+  std::int64_t patch_count() const { return patches_; }  // neighbour lists patched after crushes
 
   // Stable time step estimate: safety × min over free particles of the single-spring
   // critical step (translational and rotational) [s].
   double stable_time_step(double safety) const;
 
-  // Particle set changes (fragmentation): call before adding or removing particles,
-  // so that contact history is archived by id and a rebuild is forced.
+  // Particle set changes: call before adding or removing particles, so that contact
+  // history is archived by id and a rebuild is forced.
   void begin_particle_change();
+  // Crushing, instead of begin_particle_change(): the particle in slot k (centre
+  // `parent_centre` [m]) has been replaced in place (Particles::replace) and `count`
+  // particles appended from slot `first_new` on (Particles::add), all inside its sphere.
+  // The next step patches the neighbour list instead of searching anew: the new particles
+  // take over the old one's candidates (every partner of a fragment lies within the old
+  // sphere's reach, and the fragments' growth uses up the skin like a displacement), with
+  // fresh history; the rest of the list and its history stay as they are.
+  void note_fragments(std::size_t k, const Vec3& parent_centre, std::size_t first_new, int count);
 
   // Touching contacts of the last step: pairs with id_i < id_j sorted by ids, then wall
   // contacts sorted by (id, wall). Throws std::logic_error if the last step kept no records.
@@ -116,6 +129,8 @@ class Simulation {
 
  private:
   void rebuild();
+  void patch_fragments();
+  void index_cross();
   void archive_history();
   void index_archive();
   const HistoryEntry* find_archived(ParticleId a, ParticleId b) const;
@@ -123,12 +138,15 @@ class Simulation {
   void sort_by_cell();
   void build_pairs();
   void build_wall_candidates();
+  struct PairList;
+  template <class Use>
+  void for_pair_chunks(PairList& L, std::size_t begin, std::size_t end, bool record, Use&& use);
   void compute_pair_forces(bool record);
-  ContactHistory pair_history_at(std::size_t p) const;
-  void add_pair_stress(Sym3& s, std::size_t p, double arm) const;
   void compute_wall_forces_and_gather();
   void integrate();
   bool needs_rebuild() const;
+
+  bool parallel_ = true;  // params.min_parallel_particles reached at the last list update
 
   double time_ = 0.0;
   std::int64_t steps_ = 0, rebuilds_ = 0;
@@ -144,33 +162,51 @@ class Simulation {
     std::vector<std::uint32_t> cell_start, cell_particles;  // CSR of particle indices per cell
   } grid_;
 
-  // Half neighbour list, CSR by first particle index i (pair_off_), second index j > i.
-  // Flat structure of arrays, so that the pair loop runs over all pairs and vectorises.
-  std::vector<std::uint32_t> pair_off_, pair_i_, pair_j_;
-  // periodic image of j, −1/0/+1 box lengths per axis, two bits per axis (32-bit: the
-  // lane width of the pair indices in the vector loop)
-  std::vector<std::int32_t> pair_shift_;
+  // Candidate pairs (i, j > i by index) as flat structure of arrays, so that the pair
+  // law runs over them in one loop GCC vectorises.
+  struct PairList {
+    std::vector<std::uint32_t> i, j;
+    // periodic image of j, −1/0/+1 box lengths per axis, two bits per axis (32-bit: the
+    // lane width of the pair indices in the vector loop)
+    std::vector<std::int32_t> shift;
+    // dashpot coefficients cached at the build [N·s/m] (masses do not change between
+    // builds; radii may, so R̄ is computed in the kernel)
+    std::vector<double> damp_n, damp_s;
+    // contact history, acting on i: shear spring force [N], rolling moment [N·m]
+    std::vector<double> hfx, hfy, hfz, hmx, hmy, hmz;
+    std::vector<std::uint32_t> touch;  // touching in the last force pass (32-bit: the kernel's lane width)
+    // recorded steps only, for contacts(): force on i [N], unit normal, contact point at
+    // force time [m], rolling moment on i [N·m], half the overlap δ/2 [m]
+    std::vector<double> fx, fy, fz, nx, ny, nz, cx, cy, cz, mx, my, mz, half;
+
+    std::size_t size() const { return j.size(); }
+    void resize(std::size_t np);  // history and touch zeroed; records dropped
+    // appends a pair with no history; records dropped
+    void append(std::uint32_t a, std::uint32_t b, std::int32_t code, double dn, double ds);
+    void ensure_records();
+    ContactHistory history_at(std::size_t p) const;
+    void set_history_at(std::size_t p, const ContactHistory& h, double sign);
+  };
+  // The search's candidates, CSR by i (pair_off_), are split at every build into:
+  // - direct_: pairs whose j lies in i's slab or in the next one. Slabs are contiguous
+  //   ranges of the cell-sorted storage (slab_), so a slab's pairs write to two slabs
+  //   only: even slabs run in parallel, then odd ones, each pair adding its force, torques
+  //   and stress straight into both particles. No per-pair result slots, and every
+  //   particle receives its sums in an order fixed by the list, not by the threads.
+  // - cross_: the rest (periodic wrap-around between the first and last slab, or slabs
+  //   thinner than a pair's reach): results stored per pair, summed per particle after.
+  std::vector<std::uint32_t> pair_off_;  // CSR of direct_ by i
+  PairList direct_, cross_;
+  std::vector<std::uint32_t> slab_;      // slab boundaries, particle indices (S + 1)
+  // cross_ results by pair: force on i [N], torques on i and j [N·m], sym(n ⊗ F) [N], lever
+  // arms a_i, a_j [m]; and, per particle, its cross pairs (2·pair + 0 as i, + 1 as j)
+  std::vector<double> xfx_, xfy_, xfz_, xtix_, xtiy_, xtiz_, xtjx_, xtjy_, xtjz_;
+  std::vector<double> xsxx_, xsyy_, xszz_, xsyz_, xsxz_, xsxy_, xai_, xaj_;
+  std::vector<std::uint32_t> xoff_, xref_;
   // the neighbour search's per-thread candidate buffers and their blocks of i (build_pairs)
   struct Candidate { std::uint32_t j; std::int32_t shift; };
   std::vector<std::vector<Candidate>> build_buf_;
   std::vector<std::size_t> build_block_;
-  // contact history: shear spring force and rolling moment on i [N], [N·m]
-  std::vector<double> hfx_, hfy_, hfz_, hmx_, hmy_, hmz_;
-  // per-pair constants cached at rebuild: dashpot coefficients [N·s/m] (masses do not
-  // change between rebuilds; radii may, so R̄ is computed in the kernel)
-  std::vector<double> pair_damp_n_, pair_damp_s_;
-  // Per-step results by pair p, exact zeros for pairs not touching: force on i [N] (j gets
-  // −F), torque on i and on j (lever arm × force + rolling moment) [N·m], sym(n ⊗ F) [N]
-  // (times a_i, a_j it is the stress·volume of i, j: (x_c − x_i) ⊗ F = a_i·n ⊗ F and
-  // (x_c − x_j) ⊗ (−F) = a_j·n ⊗ F), half the overlap δ/2 [m] (a_i = R_i − δ/2, a_j =
-  // R_j − δ/2, recomputed by the gather with the same expression); and, on recorded steps
-  // only, for contacts(): unit normal n, contact point at force time [m], rolling moment [N·m].
-  std::vector<double> pfx_, pfy_, pfz_, ptx_, pty_, ptz_, pqx_, pqy_, pqz_;
-  std::vector<double> psxx_, psyy_, pszz_, psyz_, psxz_, psxy_, phalf_;
-  std::vector<double> pnx_, pny_, pnz_, pcx_, pcy_, pcz_, pmx_, pmy_, pmz_;
-  std::vector<std::uint32_t> pair_touch_;
-  // reverse list: for each particle, the pairs where it is the second member
-  std::vector<std::uint32_t> rev_off_, rev_pair_;
 
   // particle–wall candidates, CSR by particle index
   std::vector<std::uint32_t> wc_off_;
@@ -186,6 +222,13 @@ class Simulation {
   std::vector<double> r_build_;
   std::vector<Vec3> wall_build_;
   Vec3 box_build_ = Vec3::Zero();
+
+  // crushes since the list was last updated (note_fragments), and their old slots, whose
+  // pairs' history died with the crushed particle
+  struct Fragments { std::uint32_t slot, first_new, count; Vec3 parent_centre; };
+  std::vector<Fragments> fragments_;
+  std::vector<std::uint8_t> renewed_;
+  std::int64_t patches_ = 0;
 
   // history archived by id before a rebuild (sorted by key)
   std::vector<HistoryEntry> archive_;
