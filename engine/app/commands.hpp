@@ -15,10 +15,6 @@ std::function<int()> add_shear_command(CLI::App& app);
 std::function<int()> add_fragments_command(CLI::App& app);
 std::function<int()> add_config_command(CLI::App& app);
 
-// Writes `text` to `path` atomically (a temporary name beside it, then a rename): no
-// half-written file is ever left under `path`. False if the file cannot be written.
-bool write_text_atomic(const std::string& path, const std::string& text);
-
 // The command line as typed (for provenance), set by main().
 const std::string& command_line();
 void set_command_line(int argc, char** argv);

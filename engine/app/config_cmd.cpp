@@ -1,12 +1,14 @@
 // `crushbox config RUN.yaml [-o FILE.json]`: checks a shear run config and writes it fully
 // resolved (every key with the value a run would use), without running anything. The same
 // JSON a result file stores as its `config` attribute; docs/parameters.md is generated from
-// it (workflow/scripts/docs_parameters.py). Exit 2 with the key named on bad input.
+// it (workflow/scripts/docs_parameters.py). Exit 2 with the key named on bad input, 1 if the
+// output cannot be written (the path and the cause named).
 #include <cstdio>
 #include <iostream>
 #include <memory>
 
 #include "commands.hpp"
+#include "crushbox/io/atomic_file.hpp"
 #include "crushbox/io/shear_config.hpp"
 
 namespace crushbox::app {
@@ -33,9 +35,11 @@ std::function<int()> add_config_command(CLI::App& app) {
       std::cout << text;
       return 0;
     }
-    if (!write_text_atomic(a->out, text)) {
-      std::fprintf(stderr, "crushbox config: %s: cannot write\n", a->out.c_str());
-      return 2;
+    try {
+      write_text_atomic(a->out, text);
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "crushbox config: %s\n", e.what());
+      return 1;
     }
     return 0;
   };

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "crushbox/io/atomic_file.hpp"
 #include "crushbox/physics/fragments.hpp"
 
 namespace crushbox::app {
@@ -38,9 +39,11 @@ std::function<int()> add_fragments_command(CLI::App& app) {
     j["children"] = nlohmann::ordered_json::array();
     for (const SphereState& c : kids)
       j["children"].push_back({{"x", {c.x.x(), c.x.y(), c.x.z()}}, {"r_birth", c.r}, {"r_final", fragment_final_radius(parent.r)}});
-    if (!write_text_atomic(a->out, j.dump(2) + "\n")) {
-      std::fprintf(stderr, "crushbox fragments: %s: cannot write\n", a->out.c_str());
-      return 2;
+    try {
+      write_text_atomic(a->out, j.dump(2) + "\n");
+    } catch (const std::runtime_error& e) {
+      std::fprintf(stderr, "crushbox fragments: %s\n", e.what());
+      return 1;
     }
     return 0;
   };

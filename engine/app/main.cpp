@@ -1,7 +1,5 @@
 #include <exception>
-#include <filesystem>
-#include <fstream>
-#include <unistd.h>
+#include <csignal>
 #include <iostream>
 #include <string>
 #include <vector>
@@ -17,18 +15,6 @@ void set_command_line(int argc, char** argv) {
   g_command_line.clear();
   for (int k = 0; k < argc; ++k) g_command_line += (k ? " " : "") + std::string(argv[k]);
 }
-bool write_text_atomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp-" + std::to_string(getpid());
-  std::error_code ec;
-  bool ok = false;
-  {
-    std::ofstream f(tmp);
-    ok = static_cast<bool>(f << text) && static_cast<bool>(f.flush());
-  }
-  if (ok) std::filesystem::rename(tmp, path, ec);
-  if (!ok || ec) std::filesystem::remove(tmp, ec);
-  return ok && !ec;
-}
 }  // namespace crushbox::app
 
 int main(int argc, char** argv) {
@@ -43,6 +29,9 @@ int main(int argc, char** argv) {
       crushbox::app::add_config_command(app),
   };
   crushbox::app::set_command_line(argc, argv);
+  // Past a file-size limit (ulimit -f) a write then fails with EFBIG, reported with the
+  // path like any other write error, instead of the process dying of SIGXFSZ.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

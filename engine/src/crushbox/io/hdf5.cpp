@@ -1,13 +1,12 @@
 #include "crushbox/io/hdf5.hpp"
 
-#include <unistd.h>
 
 #include <algorithm>
-#include <cerrno>
 #include <cstdio>
 #include <cstring>
 #include <functional>
 #include <stdexcept>
+#include <type_traits>
 
 namespace crushbox::h5 {
 
@@ -96,6 +95,27 @@ std::vector<std::string> read_string_values(hid_t ftype, std::size_t count, Read
     out.emplace_back(s, strnlen(s, len));
   }
   return out;
+}
+
+// The checksum HDF5 puts on its metadata (Jenkins lookup3). Exported by libhdf5 since
+// 1.8.7 but declared only in its private headers.
+extern "C" std::uint32_t H5_checksum_metadata(const void* data, std::size_t len, std::uint32_t initval);
+
+// H5Fget_file_image clears the superblock's status flags (set while the file is open for
+// writing) but, in HDF5 1.10, keeps the checksum computed with the flags set: the image
+// then fails to open ("incorrect metadata checksum"). This recomputes it. The files are
+// written with the 1.8 format bounds, hence a version 2 superblock with 8-byte addresses:
+// signature (8), version, offset size, length size, flags (1 each), base address,
+// extension address, end of file, root group header (8 each), checksum (4).
+bool fix_superblock_checksum(std::vector<unsigned char>& image) {
+  static const unsigned char kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
+  constexpr std::size_t kChecked = 12 + 4 * 8;
+  if (image.size() < kChecked + 4 || std::memcmp(image.data(), kSignature, 8) != 0 || image[8] != 2 ||
+      image[9] != 8 || image[11] != 0)
+    return false;
+  const std::uint32_t sum = H5_checksum_metadata(image.data(), kChecked, 0);
+  for (int b = 0; b < 4; ++b) image[kChecked + b] = static_cast<unsigned char>(sum >> (8 * b));  // little-endian
+  return true;
 }
 
 }  // namespace
@@ -246,6 +266,10 @@ Array<T> Dataset::read() const {
   Handle type(H5Dget_type(id()), H5Tclose);
   const H5T_class_t cls = H5Tget_class(type.get());
   if (cls != H5T_INTEGER && cls != H5T_FLOAT) fail("is not numeric");
+  // No silent conversion between integers and floating point (a float id, an integer radius).
+  if (std::is_floating_point_v<T> != (cls == H5T_FLOAT))
+    fail(std::is_floating_point_v<T> ? "is an integer dataset, expected floating point"
+                                     : "is a floating-point dataset, expected integers");
   out.shape = shape();
   out.data.resize(element_count(out.shape));
   if (!out.data.empty() &&
@@ -377,42 +401,39 @@ CRUSHBOX_H5_INSTANTIATE(std::uint8_t)
 
 // ------------------------------------------------------------------ File
 
-File::File(std::string path, std::string tmp, Handle h)
-    : path_(std::move(path)), tmp_(std::move(tmp)), h_(std::move(h)) {
+File::File(std::string path, std::unique_ptr<AtomicFile> out, Handle h)
+    : path_(std::move(path)), out_(std::move(out)), h_(std::move(h)) {
   Handle root(H5Gopen2(h_.get(), "/", H5P_DEFAULT), H5Gclose);
   if (root.get() < 0) throw_error(path_, "/", "cannot open the root group");
   root_.reset(new Group(std::move(root), path_, "/"));
 }
 
 File::File(File&& o) noexcept
-    : path_(std::move(o.path_)), tmp_(std::move(o.tmp_)), h_(std::move(o.h_)),
-      root_(std::move(o.root_)), done_(o.done_) {
+    : path_(std::move(o.path_)), out_(std::move(o.out_)), h_(std::move(o.h_)), root_(std::move(o.root_)),
+      done_(o.done_) {
   o.done_ = true;
-  o.tmp_.clear();
+}
+
+const std::string& File::temp_path() const {
+  static const std::string none;
+  return out_ ? out_->temp_path() : none;
 }
 
 File File::create(const std::string& path) {
   silence_library_errors();
-  const std::string tmp = path + ".tmp-" + std::to_string(static_cast<long>(getpid()));
+  auto out = std::make_unique<AtomicFile>(path);  // an unwritable directory fails here, before any work
   Handle fcpl(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
   H5Pset_obj_track_times(fcpl.get(), 0);  // the root group
   Handle fapl(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+  // In memory, grown 1 MiB at a time; the name only identifies the file inside HDF5.
+  H5Pset_fapl_core(fapl.get(), std::size_t{1} << 20, 0);
   // 1.8 format: compact, and attributes larger than 64 KiB (the resolved scene) are allowed.
   H5Pset_libver_bounds(fapl.get(), H5F_LIBVER_V18, H5F_LIBVER_V18);
   // commit() must really close the file even if the caller still holds object handles.
   H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG);
-  Handle f(H5Fcreate(tmp.c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
-  if (f.get() < 0) {
-    std::remove(tmp.c_str());
-    throw_error(path, "", "cannot create HDF5 file (temporary " + tmp + ")");
-  }
-  try {
-    return File(path, tmp, std::move(f));
-  } catch (...) {
-    f.reset();
-    std::remove(tmp.c_str());
-    throw;
-  }
+  Handle f(H5Fcreate(out->temp_path().c_str(), H5F_ACC_TRUNC, fcpl.get(), fapl.get()), H5Fclose);
+  if (f.get() < 0) throw_error(path, "", "cannot create HDF5 file");
+  return File(path, std::move(out), std::move(f));
 }
 
 File File::open(const std::string& path) {
@@ -421,13 +442,13 @@ File File::open(const std::string& path) {
   H5Pset_fclose_degree(fapl.get(), H5F_CLOSE_STRONG);
   Handle f(H5Fopen(path.c_str(), H5F_ACC_RDONLY, fapl.get()), H5Fclose);
   if (f.get() < 0) throw_error(path, "", "cannot open HDF5 file");
-  return File(path, "", std::move(f));
+  return File(path, nullptr, std::move(f));
 }
 
 void File::discard() noexcept {
   root_.reset();
   h_.reset();
-  if (!tmp_.empty()) std::remove(tmp_.c_str());
+  if (out_) out_->discard();
 }
 
 File::~File() {
@@ -435,21 +456,25 @@ File::~File() {
 }
 
 void File::commit() {
-  if (done_ || tmp_.empty()) throw std::runtime_error(path_ + ": commit() on a file not open for writing");
+  if (done_ || !out_) throw std::runtime_error(path_ + ": commit() on a file not open for writing");
   done_ = true;
   root_.reset();
   const hid_t f = h_.get();
-  const bool ok = H5Fflush(f, H5F_SCOPE_LOCAL) >= 0 && H5Fclose(f) >= 0;
-  h_ = Handle();  // closed above (or unusable)
-  if (!ok) {
-    std::remove(tmp_.c_str());
-    throw_error(path_, "", "cannot write HDF5 file");
+  // The flushed file is complete; its image is what goes to disk.
+  std::vector<unsigned char> image;
+  ssize_t size = H5Fflush(f, H5F_SCOPE_LOCAL) >= 0 ? H5Fget_file_image(f, nullptr, 0) : -1;
+  if (size > 0) {
+    image.resize(static_cast<std::size_t>(size));
+    if (H5Fget_file_image(f, image.data(), image.size()) != size) size = -1;
   }
-  if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-    const int err = errno;
-    std::remove(tmp_.c_str());
-    throw std::runtime_error(path_ + ": cannot rename " + tmp_ + " into place: " + std::strerror(err));
+  const std::string lib = size < 0 ? library_message() : std::string();
+  const bool closed = H5Fclose(f) >= 0;
+  h_ = Handle();  // closed above
+  if (size <= 0 || !closed || !fix_superblock_checksum(image)) {
+    out_->discard();
+    throw std::runtime_error(path_ + ": cannot build the HDF5 file image" + (lib.empty() ? "" : " (" + lib + ")"));
   }
+  out_->commit(image.data(), image.size());  // throws naming the path and the cause
 }
 
 }  // namespace crushbox::h5

@@ -1,8 +1,13 @@
 // A small RAII layer over the HDF5 C API: File, Group, Dataset, attributes.
 //
-// Writing is atomic: File::create() writes to `<path>.tmp-<pid>`; commit() closes the file
-// and renames it to `<path>`. A File destroyed without commit() (an exception, an early
-// return) closes and removes the temporary, so a failed run leaves nothing behind.
+// Writing is atomic: File::create() builds the file in memory (HDF5's core driver, no
+// backing store) and reserves `<path>.tmp-<pid>`; commit() writes the image there with
+// checked writes and renames it to `<path>` (io/atomic_file.hpp). A File destroyed without
+// commit() (an exception, an early return) removes the temporary, so a failed run leaves
+// nothing behind. HDF5 itself never writes to disk: its sec2 driver lost an ENOSPC inside
+// H5Dwrite (the file came out with a hole and no error), and a flush that failed on a full
+// disk left the file half-closed, so that the library's cleanup at exit crashed
+// (H5F__close_cb from H5_term_library, SIGSEGV).
 //
 // Output is byte-deterministic: object modification/creation times are not tracked, and
 // nothing here writes a clock value unless the caller asks for one. The same sequence of
@@ -12,6 +17,8 @@
 // Not thread-safe (Debian's serial HDF5): use from one thread.
 #pragma once
 #include <hdf5.h>
+
+#include "crushbox/io/atomic_file.hpp"
 
 #include <cstdint>
 #include <memory>
@@ -158,17 +165,19 @@ class File {
 
   Group& root() { return *root_; }
   const Group& root() const { return *root_; }
-  // Flushes, closes and renames the temporary onto the final path. Handles to groups
-  // and datasets of this file become invalid. Throws on failure (and removes the temporary).
+  // Closes the file, writes its image to the temporary and renames that onto the final
+  // path. Handles to groups and datasets of this file become invalid. Throws on failure,
+  // naming the path and the cause (e.g. "No space left on device"), and removes the temporary.
   void commit();
   const std::string& path() const { return path_; }
-  const std::string& temp_path() const { return tmp_; }
+  const std::string& temp_path() const;
 
  private:
-  File(std::string path, std::string tmp, Handle h);
+  File(std::string path, std::unique_ptr<AtomicFile> out, Handle h);
   void discard() noexcept;
 
-  std::string path_, tmp_;  // tmp_ empty for a file opened for reading
+  std::string path_;
+  std::unique_ptr<AtomicFile> out_;  // null for a file opened for reading
   Handle h_;
   std::unique_ptr<Group> root_;  // a pointer so that File can be moved
   bool done_ = false;
