@@ -313,6 +313,19 @@ TEST(SceneErrors, SyntaxAndFile) {
   }
 }
 
+// A second document would be ignored without a word; a directory is not an empty scene.
+TEST(SceneErrors, SecondDocumentAndDirectory) {
+  EXPECT_EQ(error_of(kMinimal + "---\nsteps: 20\n"),
+            "t.yaml:7: a second YAML document starts here (after ---): the file must hold exactly one");
+  TempDir dir;
+  try {
+    load_scene(dir.path.string());
+    ADD_FAILURE() << "no error";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(std::string(e.what()), dir.path.string() + ": is a directory, not a scene file");
+  }
+}
+
 // ------------------------------------------------------------------ HDF5 layer
 
 TEST(Hdf5, WriteReadRoundTrip) {

@@ -154,6 +154,24 @@ TEST(ShearConfigErrors, YamlSyntaxAndDuplicates) {
   EXPECT_NE(e.find("seed: duplicate key"), std::string::npos) << e;
 }
 
+// A second document would be ignored without a word; a directory is not an empty config.
+TEST(ShearConfigErrors, SecondDocumentAndDirectory) {
+  EXPECT_EQ(error_of("seed: 7\n---\nseed: 8\n"),
+            "run.yaml:3: a second YAML document starts here (after ---): the file must hold exactly one");
+  EXPECT_EQ(error_of("seed: 7\n---\n").rfind("run.yaml:", 0), 0u);
+  EXPECT_NE(error_of("seed: 7\n---\n").find("a second YAML document"), std::string::npos);
+  EXPECT_EQ(error_of("---\nseed: 7\n"), "(no error)");  // one document with its start marker
+  const fs::path dir = fs::temp_directory_path() / ("crushbox_cfg_dir_" + std::to_string(getpid()));
+  fs::create_directories(dir);
+  try {
+    load_shear_config(dir.string());
+    ADD_FAILURE() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(std::string(e.what()), dir.string() + ": is a directory, not a run config");
+  }
+  fs::remove_all(dir);
+}
+
 TEST(ShearCommand, BadConfigExitsTwoAndWritesNothing) {
   const fs::path dir = fs::temp_directory_path() / ("crushbox_shear_cfg_" + std::to_string(getpid()));
   fs::remove_all(dir);

@@ -368,12 +368,7 @@ std::string frame_name(std::int64_t index) {
 
 Scene parse_scene(const std::string& text, const std::string& name) {
   const Ctx c(name, [](const std::string& m) { throw SceneError(m); });
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    c.fail(e.mark, "", "YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = load_one_document(c, text);
   try {
     return build_scene(root, c);
   } catch (const SceneError&) {
@@ -384,12 +379,7 @@ Scene parse_scene(const std::string& text, const std::string& name) {
 }
 
 Scene load_scene(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path + ": cannot open the scene file");
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw SceneError(path + ": cannot read the scene file");
-  return parse_scene(text.str(), path);
+  return parse_scene(read_input_file(path, "scene file", [](const std::string& m) { throw SceneError(m); }), path);
 }
 
 std::vector<std::int64_t> output_steps(std::int64_t steps, std::int64_t output_every) {

@@ -421,12 +421,7 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
 
 LoadedShearConfig parse_shear_config(const std::string& text, const std::string& name) {
   const Ctx c(name, [](const std::string& m) { throw ConfigError(m); });
-  YAML::Node root;
-  try {
-    root = YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    c.fail(e.mark, "", "YAML syntax error: " + e.msg);
-  }
+  const YAML::Node root = load_one_document(c, text);
   LoadedShearConfig out;
   try {
     out.cfg = build(root, c, out.resolved);
@@ -439,11 +434,8 @@ LoadedShearConfig parse_shear_config(const std::string& text, const std::string&
 }
 
 LoadedShearConfig load_shear_config(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw ConfigError(path + ": cannot open the run config");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return parse_shear_config(ss.str(), path);
+  return parse_shear_config(read_input_file(path, "run config", [](const std::string& m) { throw ConfigError(m); }),
+                            path);
 }
 
 LoadedShearConfig shear_config_from_json(const json& resolved, const std::string& name) {
@@ -451,19 +443,34 @@ LoadedShearConfig shear_config_from_json(const json& resolved, const std::string
   return l;
 }
 
+ConfigDifference first_difference(const json& a, const json& b, const std::string& prefix) {
+  if (a == b) return {};
+  if (!a.is_object() || !b.is_object()) return {prefix, a, b};
+  for (auto it = a.begin(); it != a.end(); ++it) {
+    const std::string key = join(prefix, it.key());
+    if (!b.contains(it.key())) return {key, it.value(), nullptr};
+    ConfigDifference d = first_difference(it.value(), b[it.key()], key);
+    if (!d.key.empty()) return d;
+  }
+  for (auto it = b.begin(); it != b.end(); ++it)
+    if (!a.contains(it.key())) return {join(prefix, it.key()), nullptr, it.value()};
+  return {};
+}
+
+std::string value_text(const json& v) {
+  if (v.is_null()) return "absent";
+  std::string t = v.dump();
+  // the resolved 50.0 as the config writes it, 50
+  if (v.is_number_float() && t.size() > 2 && t.compare(t.size() - 2, 2, ".0") == 0) t.resize(t.size() - 2);
+  return t;
+}
+
 std::string prepare_mismatch(const json& a, const json& b) {
   for (const char* key : {"seed", "axial_stress_kPa", "box", "specimen", "contact", "dynamics", "compression",
                           "consolidation", "servo"}) {
-    const json& x = a.contains(key) ? a[key] : json();
-    const json& y = b.contains(key) ? b[key] : json();
-    if (x == y) continue;
-    if (x.is_object() && y.is_object()) {
-      for (auto it = x.begin(); it != x.end(); ++it)
-        if (!y.contains(it.key()) || y[it.key()] != it.value()) return std::string(key) + "." + it.key();
-      for (auto it = y.begin(); it != y.end(); ++it)
-        if (!x.contains(it.key())) return std::string(key) + "." + it.key();
-    }
-    return key;
+    const ConfigDifference d =
+        first_difference(a.contains(key) ? a[key] : json(), b.contains(key) ? b[key] : json(), key);
+    if (!d.key.empty()) return d.key;
   }
   return {};
 }

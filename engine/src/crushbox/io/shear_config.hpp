@@ -27,6 +27,17 @@ LoadedShearConfig parse_shear_config(const std::string& text, const std::string&
 // The resolved config back to SI (for a config stored in a state file).
 LoadedShearConfig shear_config_from_json(const nlohmann::ordered_json& resolved, const std::string& name);
 
+// The first key path (e.g. "shear.velocity_mm_s") at which two resolved configs differ,
+// with the value in each (null where the key is absent); an empty key if they are equal.
+struct ConfigDifference {
+  std::string key;
+  nlohmann::ordered_json a, b;
+};
+ConfigDifference first_difference(const nlohmann::ordered_json& a, const nlohmann::ordered_json& b,
+                                  const std::string& prefix = "");
+// A value of a ConfigDifference for a message: its JSON text, or "absent".
+std::string value_text(const nlohmann::ordered_json& v);
+
 // The sections that decide the consolidated state: a state file made with other values
 // cannot be sheared with this config. Returns the first differing key path, or empty.
 std::string prepare_mismatch(const nlohmann::ordered_json& a, const nlohmann::ordered_json& b);

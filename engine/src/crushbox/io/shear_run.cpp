@@ -2,7 +2,9 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <initializer_list>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -94,8 +96,10 @@ void save_state_file(const std::string& path, const Apparatus& a, const json& co
 // instability checks, the last good state and progress.
 class Runner {
  public:
+  // The state the run starts from is the last good one until a forced rebuild gives a later one.
   Runner(Apparatus& a, const json& config, const ShearRunOptions& opt)
-      : a_(a), config_(config), opt_(opt), progress_(a.cfg.progress_percent), last_ckpt_(Clock::now()) {}
+      : a_(a), config_(config), opt_(opt), progress_(a.cfg.progress_percent), last_ckpt_(Clock::now()),
+        last_good_(std::make_unique<Apparatus>(a)), last_good_hist_(a.sim.history()) {}
 
   // After every step: `recorded` if the step kept contact records.
   void after_step(bool recorded, double fraction, const std::string& extra) {
@@ -144,23 +148,25 @@ class Runner {
   std::vector<Simulation::HistoryEntry> last_good_hist_;
 };
 
-// A checkpoint to resume from, if asked and present; its config must be this one.
-bool try_resume(const LoadedShearConfig& cfg, const ShearRunOptions& opt, Apparatus& a) {
+// A checkpoint to resume from, if asked and present: it must be one of this command
+// (`stages`: the stages its checkpoints are taken in) and of this config.
+bool try_resume(const LoadedShearConfig& cfg, const ShearRunOptions& opt, Apparatus& a, const char* command,
+                std::initializer_list<Stage> stages) {
   if (!opt.resume) return false;
   const std::string ck = checkpoint_path(opt.out_path);
   if (!std::filesystem::exists(ck)) {
     std::cerr << "crushbox: no checkpoint " << ck << ": starting from the beginning\n";
     return false;
   }
+  const Stage stage = read_state_stage(ck);
+  if (std::find(stages.begin(), stages.end(), stage) == stages.end())
+    throw StateError(ck + ": a checkpoint of stage " + stage_name(stage) + ", which `crushbox " + command +
+                     "` does not run: it cannot resume from it (remove it, or give this run another -o)");
   const json saved = read_state_config(ck);
-  if (saved != cfg.resolved) {
-    std::string key = prepare_mismatch(saved, cfg.resolved);
-    if (key.empty())
-      for (auto it = saved.begin(); it != saved.end(); ++it)
-        if (!cfg.resolved.contains(it.key()) || cfg.resolved[it.key()] != it.value()) { key = it.key(); break; }
-    throw ConfigError(opt.config_path + ": " + key + ": differs from the checkpoint " + ck +
-                      " (resume with the config the run was started with)");
-  }
+  const ConfigDifference d = first_difference(saved, cfg.resolved);
+  if (!d.key.empty())
+    throw ConfigError(opt.config_path + ": " + d.key + ": " + value_text(d.a) + " in the checkpoint " + ck + ", " +
+                      value_text(d.b) + " in the config (resume with the config the run was started with)");
   read_shear_state(ck, a);
   std::cerr << "crushbox: resuming from " << ck << " at step " << a.sim.step_count() << " (" << stage_name(a.stage)
             << ")\n";
@@ -171,7 +177,7 @@ bool try_resume(const LoadedShearConfig& cfg, const ShearRunOptions& opt, Appara
 
 void run_prepare(const LoadedShearConfig& lc, const ShearRunOptions& opt) {
   Apparatus a(lc.cfg);
-  if (!try_resume(lc, opt, a)) {
+  if (!try_resume(lc, opt, a, "prepare", {Stage::compress, Stage::consolidate})) {
     try {
       a.generate_specimen();
     } catch (const std::runtime_error& e) {
@@ -242,7 +248,7 @@ void run_shear(const LoadedShearConfig& lc, const ShearRunOptions& opt) {
   if (!key.empty())
     throw ConfigError(opt.config_path + ": " + key + ": differs from the value the state file " + opt.state_path +
                       " was prepared with");
-  const bool resumed = try_resume(lc, opt, a);
+  const bool resumed = try_resume(lc, opt, a, "shear", {Stage::shear});
   if (!resumed) {
     read_shear_state(opt.state_path, a);
     if (a.stage != Stage::consolidated)

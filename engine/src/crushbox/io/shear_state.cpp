@@ -1,7 +1,9 @@
 #include "crushbox/io/shear_state.hpp"
 #include "crushbox/io/build_info.hpp"
 
+#include <cmath>
 #include <ctime>
+#include <new>
 #include <sstream>
 #include <stdexcept>
 
@@ -24,6 +26,47 @@ std::vector<Vec3> unflat(const h5::Array<double>& a) {
   std::vector<Vec3> o(a.rows());
   for (std::size_t k = 0; k < a.rows(); ++k) o[k] = Vec3(a(k, 0), a(k, 1), a(k, 2));
   return o;
+}
+
+constexpr std::size_t kAnyRows = static_cast<std::size_t>(-1);
+
+std::string shape_text(const std::vector<hsize_t>& shape) {
+  std::string t = "(";
+  for (std::size_t k = 0; k < shape.size(); ++k) t += (k ? ", " : "") + std::to_string(shape[k]);
+  return t + ")";
+}
+
+// Dataset `name` of g read as T (h5 checks the element type), checked to hold `rows` rows
+// (kAnyRows: any number) of `cols` values (0: a 1-D dataset). A state is read into
+// vectors indexed by those counts, so a short dataset would otherwise be read past its end.
+template <class T>
+h5::Array<T> checked(const h5::Group& g, const std::string& name, std::size_t rows, std::size_t cols = 0) {
+  const h5::Dataset d = g.dataset(name);
+  const std::vector<hsize_t> shape = d.shape();
+  const bool ok = shape.size() == (cols == 0 ? 1u : 2u) && (rows == kAnyRows || shape[0] == rows) &&
+                  (cols == 0 || shape[1] == cols);
+  if (!ok) {
+    std::vector<hsize_t> want;
+    if (rows != kAnyRows) want.push_back(rows);
+    if (cols != 0) want.push_back(cols);
+    throw StateError(d.file_name() + ": " + d.path() + ": has shape " + shape_text(shape) + ", expected " +
+                     (rows == kAnyRows ? "(n" + std::string(cols ? ", " + std::to_string(cols) : "") + ")"
+                                       : shape_text(want)));
+  }
+  return d.read<T>();
+}
+template <class T>
+std::vector<T> column(const h5::Group& g, const std::string& name, std::size_t rows) {
+  return checked<T>(g, name, rows).data;
+}
+std::vector<Vec3> vectors(const h5::Group& g, const std::string& name, std::size_t rows) {
+  return unflat(checked<double>(g, name, rows, 3));
+}
+// A row count stored as an attribute (series, crush table, snapshots).
+std::size_t count_attr(const h5::Group& g, const char* name) {
+  const std::int64_t n = g.attr_int64(name);
+  if (n < 0) throw StateError(g.file_name() + ": " + g.path() + ": attribute '" + name + "' is negative");
+  return static_cast<std::size_t>(n);
 }
 
 void write_header(h5::Group& root, const char* format, const json& config) {
@@ -81,21 +124,21 @@ void write_series(h5::Group& parent, const std::string& name, const std::vector<
 std::vector<SeriesRow> read_series(const h5::Group& parent, const std::string& name) {
   std::vector<SeriesRow> rows;
   const h5::Group g = parent.group(name);
-  const auto n = static_cast<std::size_t>(g.attr_int64("rows"));
+  const std::size_t n = count_attr(g, "rows");
   if (n == 0) return rows;
-  rows.resize(n);
-  auto d = [&](const char* c) { return g.read<double>(c).data; };
-  auto i = [&](const char* c) { return g.read<std::int64_t>(c).data; };
+  auto d = [&](const char* c) { return column<double>(g, c, n); };
+  auto i = [&](const char* c) { return column<std::int64_t>(g, c, n); };
+  // columns added later: absent from older files
+  auto d_or_zero = [&](const char* c) { return g.has(c) ? d(c) : std::vector<double>(n, 0.0); };
   const auto step = i("step"), pc = i("particle_count"), plc = i("platen_contacts"), out = i("outside");
-  const auto stage = g.read<std::int32_t>("stage").data;
+  const auto stage = column<std::int32_t>(g, "stage", n);
   const auto t = d("time"), u = d("shear_displacement"), tn = d("shear_stress_nominal"),
              tc = d("shear_stress_corrected"), sa = d("axial_stress"), h = d("height"), dh = d("height_change"),
              po = d("porosity"), ke = d("kinetic_energy"), ufr = d("unbalanced_force_ratio"), z = d("coordination"),
              in = d("inertial_number");
-  const auto cr = g.read<std::int64_t>("crush_events").data;
-  const auto ww = g.has("wall_work") ? d("wall_work") : std::vector<double>(n, 0.0);
-  const auto dw = g.has("damping_work") ? d("damping_work") : std::vector<double>(n, 0.0);
-  const auto tl = g.has("shear_stress_lower_box") ? d("shear_stress_lower_box") : std::vector<double>(n, 0.0);
+  const auto cr = checked<std::int64_t>(g, "crush_events", n, 4).data;
+  const auto ww = d_or_zero("wall_work"), dw = d_or_zero("damping_work"), tl = d_or_zero("shear_stress_lower_box");
+  rows.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     SeriesRow& r = rows[k];
     r.step = step[k]; r.time = t[k]; r.stage = stage[k]; r.displacement = u[k]; r.tau_nominal = tn[k];
@@ -152,7 +195,7 @@ void write_snapshots(h5::Group& root, const std::vector<Snapshot>& snaps) {
 std::vector<Snapshot> read_snapshots(const h5::Group& root) {
   std::vector<Snapshot> out;
   const h5::Group sg = root.group("snapshots");
-  const auto n = static_cast<std::size_t>(sg.attr_int64("count"));
+  const std::size_t n = count_attr(sg, "count");
   for (std::size_t k = 0; k < n; ++k) {
     const h5::Group g = sg.group(index_name(k));
     Snapshot s;
@@ -160,23 +203,26 @@ std::vector<Snapshot> read_snapshots(const h5::Group& root) {
     s.step = g.attr_int64("step");
     s.displacement = g.attr_double("shear_displacement");
     const h5::Group cg = g.group("contacts");
-    const auto ci = cg.read<std::int64_t>("id_i").data, cj = cg.read<std::int64_t>("id_j").data;
-    const auto cw = cg.read<std::int32_t>("wall").data;
-    const auto pt = unflat(cg.read<double>("point")), nr = unflat(cg.read<double>("normal")),
-               ft = unflat(cg.read<double>("ft")), mo = unflat(cg.read<double>("moment"));
-    const auto fn = cg.read<double>("fn").data, ov = cg.read<double>("overlap").data;
-    for (std::size_t c = 0; c < ci.size(); ++c) {
+    const auto ci = column<std::int64_t>(cg, "id_i", kAnyRows);
+    const std::size_t nc = ci.size();
+    const auto cj = column<std::int64_t>(cg, "id_j", nc);
+    const auto cw = column<std::int32_t>(cg, "wall", nc);
+    const auto pt = vectors(cg, "point", nc), nr = vectors(cg, "normal", nc), ft = vectors(cg, "ft", nc),
+               mo = vectors(cg, "moment", nc);
+    const auto fn = column<double>(cg, "fn", nc), ov = column<double>(cg, "overlap", nc);
+    for (std::size_t c = 0; c < nc; ++c) {
       ContactRecord r;
       r.id_i = ci[c]; r.id_j = cj[c]; r.wall = cw[c]; r.point = pt[c]; r.normal = nr[c]; r.fn = fn[c];
       r.ft = ft[c]; r.moment = mo[c]; r.overlap = ov[c];
       s.contacts.push_back(r);
     }
     const h5::Group pg = g.group("particles");
-    s.id = pg.read<std::int64_t>("id").data;
-    s.x = unflat(pg.read<double>("x"));
-    s.r = pg.read<double>("r").data;
-    s.generation = pg.read<std::int32_t>("generation").data;
-    s.parent = pg.has("parent") ? pg.read<std::int64_t>("parent").data : std::vector<ParticleId>(s.id.size(), -1);
+    s.id = column<std::int64_t>(pg, "id", kAnyRows);
+    const std::size_t np = s.id.size();
+    s.x = vectors(pg, "x", np);
+    s.r = column<double>(pg, "r", np);
+    s.generation = column<std::int32_t>(pg, "generation", np);
+    s.parent = pg.has("parent") ? column<std::int64_t>(pg, "parent", np) : std::vector<ParticleId>(np, -1);
     out.push_back(std::move(s));
   }
   return out;
@@ -214,19 +260,19 @@ std::vector<CrushEvent> read_crush_events(const h5::Group& parent, const std::st
   std::vector<CrushEvent> ev;
   if (!parent.has(name)) return ev;
   const h5::Group g = parent.group(name);
-  const auto n = static_cast<std::size_t>(g.attr_int64("rows"));
-  ev.resize(n);
+  const std::size_t n = count_attr(g, "rows");
   if (n == 0) return ev;
-  auto d = [&](const char* c) { return g.read<double>(c).data; };
-  auto i = [&](const char* c) { return g.read<std::int64_t>(c).data; };
-  auto i32 = [&](const char* c) { return g.read<std::int32_t>(c).data; };
+  auto d = [&](const char* c) { return column<double>(g, c, n); };
+  auto i = [&](const char* c) { return column<std::int64_t>(g, c, n); };
+  auto i32 = [&](const char* c) { return column<std::int32_t>(g, c, n); };
   const auto step = i("step"), pid = i("parent_id");
   const auto u = d("shear_displacement"), dia = d("diameter"), q = d("q"), ql = d("q_lim"), kp = d("kinetic_energy_parent"),
              kb = d("kinetic_energy_birth"), gw = d("growth_work"), ki = d("kinetic_energy_injected"),
              mo = d("max_overlap_ratio");
   const auto gen = i32("generation"), gr = i32("growing");
-  const auto ch = g.read<std::int64_t>("child_ids");
-  const auto pos = g.read<double>("position");
+  const auto ch = checked<std::int64_t>(g, "child_ids", n, 4);
+  const auto pos = checked<double>(g, "position", n, 3);
+  ev.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     CrushEvent& e = ev[k];
     e.step = step[k]; e.displacement = u[k]; e.parent = pid[k];
@@ -373,30 +419,63 @@ void write_shear_state(h5::Group& root, const Apparatus& a, const json& config,
   write_snapshots(root, a.snapshots);
 }
 
-json read_state_config(const std::string& path) {
-  h5::File f = h5::File::open(path);
-  const std::string fmt = f.root().attr_string("format");
-  if (fmt != "crushbox.shear_state") throw std::runtime_error(path + ": not a crushbox shear state file (" + fmt + ")");
-  return json::parse(f.root().attr_string("config"));
+namespace {
+
+// Runs `read` on the open state file; any failure becomes a StateError that names the file
+// (the h5 layer's messages already start with it).
+template <class Read>
+auto read_state_file(const std::string& path, Read read) {
+  try {
+    h5::File f = h5::File::open(path);
+    const std::string fmt = f.root().has_attr("format") ? f.root().attr_string("format") : std::string("no format");
+    if (fmt != "crushbox.shear_state")
+      throw StateError(path + ": not a crushbox shear state file (format: " + fmt + ")");
+    return read(f.root());
+  } catch (const StateError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    const std::string m = e.what();
+    throw StateError(m.rfind(path + ":", 0) == 0 ? m : path + ": " + m);
+  }
 }
 
-void read_shear_state(const std::string& path, Apparatus& a) {
-  h5::File f = h5::File::open(path);
-  const h5::Group& root = f.root();
+json config_of(const std::string& path, const h5::Group& root) {
+  json cfg;
+  try {
+    cfg = json::parse(root.attr_string("config"));
+  } catch (const json::exception& e) {
+    throw StateError(path + ": attribute 'config': not valid JSON (" + e.what() + ")");
+  }
+  if (!cfg.is_object()) throw StateError(path + ": attribute 'config': not a JSON object");
+  return cfg;
+}
+
+Stage stage_of(const std::string& path, const h5::Group& st) {
+  const std::int64_t k = st.attr_int64("stage");
+  if (k < static_cast<std::int64_t>(Stage::compress) || k > static_cast<std::int64_t>(Stage::done))
+    throw StateError(path + ": /state: attribute 'stage' = " + std::to_string(k) + " is not a stage");
+  return static_cast<Stage>(k);
+}
+
+void read_state(const std::string& path, const h5::Group& root, Apparatus& a) {
   const h5::Group st = root.group("state");
   Simulation& sim = a.sim;
+  auto bad = [&](const std::string& where, const std::string& what) { throw StateError(path + ": " + where + ": " + what); };
 
   // walls exactly as saved (geometry, velocity and the loads of the last step)
   a.build_walls(st.attr_double("loose_height"));
   const h5::Group wg = st.group("walls");
-  const auto c = unflat(wg.read<double>("centre")), n = unflat(wg.read<double>("normal")),
-             u = unflat(wg.read<double>("u")), v = unflat(wg.read<double>("v")),
-             vel = unflat(wg.read<double>("velocity")), fo = unflat(wg.read<double>("force")),
-             mo = unflat(wg.read<double>("moment"));
-  const auto hu = wg.read<double>("half_u").data, hv = wg.read<double>("half_v").data;
-  const auto mu = wg.read<double>("friction").data, mur = wg.read<double>("rolling_friction").data;
-  if (c.size() != sim.walls.size()) throw std::runtime_error(path + ": wall count does not match");
-  for (std::size_t k = 0; k < c.size(); ++k) {
+  const std::size_t nw = sim.walls.size();
+  const auto c = vectors(wg, "centre", kAnyRows);
+  if (c.size() != nw)
+    bad("/state/walls/centre", std::to_string(c.size()) + " walls, the apparatus has " + std::to_string(nw));
+  const auto n = vectors(wg, "normal", nw), u = vectors(wg, "u", nw), v = vectors(wg, "v", nw),
+             vel = vectors(wg, "velocity", nw), fo = vectors(wg, "force", nw), mo = vectors(wg, "moment", nw);
+  const auto hu = column<double>(wg, "half_u", nw), hv = column<double>(wg, "half_v", nw);
+  const auto mu = column<double>(wg, "friction", nw), mur = column<double>(wg, "rolling_friction", nw);
+  for (std::size_t k = 0; k < nw; ++k) {
     Wall& w = sim.walls[k];
     w.centre = c[k]; w.normal = n[k]; w.u = u[k]; w.v = v[k]; w.velocity = vel[k]; w.force = fo[k]; w.moment = mo[k];
     w.half_u = hu[k]; w.half_v = hv[k]; w.friction = mu[k]; w.rolling_friction = mur[k];
@@ -404,21 +483,34 @@ void read_shear_state(const std::string& path, Apparatus& a) {
 
   // particles in their storage order, every field as saved
   const h5::Group pg = st.group("particles");
-  const auto id = pg.read<std::int64_t>("id").data, parent = pg.read<std::int64_t>("parent").data;
-  const auto gen = pg.read<std::int32_t>("generation").data;
-  const auto x = unflat(pg.read<double>("x")), vv = unflat(pg.read<double>("v")), w = unflat(pg.read<double>("w")),
-             pf = unflat(pg.read<double>("f")), pt = unflat(pg.read<double>("t"));
-  const auto s = pg.read<double>("stress");
-  const auto r = pg.read<double>("r").data, m = pg.read<double>("m").data, im = pg.read<double>("inv_m").data,
-             ii = pg.read<double>("inv_i").data, ms = pg.read<double>("mass_scale").data;
-  const auto fx = pg.read<std::uint8_t>("fixed").data;
+  const auto id = column<std::int64_t>(pg, "id", kAnyRows);
+  const std::size_t np = id.size();
+  const auto parent = column<std::int64_t>(pg, "parent", np);
+  const auto gen = column<std::int32_t>(pg, "generation", np);
+  const auto x = vectors(pg, "x", np), vv = vectors(pg, "v", np), w = vectors(pg, "w", np), pf = vectors(pg, "f", np),
+             pt = vectors(pg, "t", np);
+  const auto s = checked<double>(pg, "stress", np, 6);
+  const auto r = column<double>(pg, "r", np), m = column<double>(pg, "m", np), im = column<double>(pg, "inv_m", np),
+             ii = column<double>(pg, "inv_i", np), ms = column<double>(pg, "mass_scale", np);
+  const auto fx = column<std::uint8_t>(pg, "fixed", np);
   sim.particles = Particles{};
   Particles& P = sim.particles;
-  for (std::size_t k = 0; k < id.size(); ++k) {
+  for (std::size_t k = 0; k < np; ++k) {
+    // Ids index a table of slots: every crush adds 4 ids and 3 particles, so the ids of any
+    // state the engine writes lie below 4 × the particle count.
+    if (id[k] < 0 || static_cast<std::size_t>(id[k]) >= 4 * np)
+      bad("/state/particles/id", "row " + std::to_string(k) + ": id " + std::to_string(id[k]) + " is outside [0, " +
+                                     std::to_string(4 * np) + ")");
+    if (!(r[k] > 0.0) || !std::isfinite(r[k]))
+      bad("/state/particles/r", "row " + std::to_string(k) + ": radius " + std::to_string(r[k]) + " must be > 0 [m]");
     ParticleInit pi;
     pi.position = x[k]; pi.velocity = vv[k]; pi.spin = w[k]; pi.radius = r[k]; pi.density = a.cfg.density;
     pi.fixed = fx[k] != 0; pi.parent = parent[k]; pi.generation = gen[k]; pi.mass_scale = ms[k];
-    P.add_with_id(id[k], pi);
+    try {
+      P.add_with_id(id[k], pi);
+    } catch (const std::invalid_argument& e) {
+      bad("/state/particles", "row " + std::to_string(k) + ": " + e.what());
+    }
     P.v[k] = vv[k]; P.w[k] = w[k]; P.f[k] = pf[k]; P.t[k] = pt[k];
     P.stress[k] = Sym3{s(k, 0), s(k, 1), s(k, 2), s(k, 3), s(k, 4), s(k, 5)};
     P.m[k] = m[k]; P.inv_m[k] = im[k]; P.inv_i[k] = ii[k];
@@ -428,10 +520,12 @@ void read_shear_state(const std::string& path, Apparatus& a) {
   a.set_params(st.attr_double("dt"), st.attr_double("skin"));
   sim.set_clock(st.attr_int64("step"), st.attr_double("time"));
   const h5::Group hg = st.group("history");
-  const auto ha = hg.read<std::int64_t>("a").data, hb = hg.read<std::int64_t>("b").data;
-  const auto hf = unflat(hg.read<double>("shear_force")), hm = unflat(hg.read<double>("rolling_moment"));
-  std::vector<Simulation::HistoryEntry> hist(ha.size());
-  for (std::size_t k = 0; k < ha.size(); ++k) {
+  const auto ha = column<std::int64_t>(hg, "a", kAnyRows);
+  const std::size_t nh = ha.size();
+  const auto hb = column<std::int64_t>(hg, "b", nh);
+  const auto hf = vectors(hg, "shear_force", nh), hm = vectors(hg, "rolling_moment", nh);
+  std::vector<Simulation::HistoryEntry> hist(nh);
+  for (std::size_t k = 0; k < nh; ++k) {
     hist[k].a = ha[k];
     hist[k].b = hb[k];
     hist[k].h.shear_force = Lane3(hf[k].x(), hf[k].y(), hf[k].z());
@@ -439,7 +533,7 @@ void read_shear_state(const std::string& path, Apparatus& a) {
   }
   sim.set_history(std::move(hist));
 
-  a.stage = static_cast<Stage>(st.attr_int64("stage"));
+  a.stage = stage_of(path, st);
   a.apply_stage_params();
   a.stage_start_step = st.attr_int64("stage_start_step");
   a.platen_contacts = st.attr_int64("platen_contacts");
@@ -455,7 +549,8 @@ void read_shear_state(const std::string& path, Apparatus& a) {
   a.servo.count = st.attr_int64("servo_count");
   std::istringstream rs(st.attr_string("rng_mt19937_64"));
   rs >> a.rng;
-  const auto cr = st.read<std::int64_t>("crush_events").data;
+  if (rs.fail()) bad("/state", "attribute 'rng_mt19937_64' is not a generator state");
+  const auto cr = column<std::int64_t>(st, "crush_events", 4);
   for (int k = 0; k < 4; ++k) a.crush[k] = cr[k];
   a.wall_work = st.has_attr("wall_work") ? st.attr_double("wall_work") : 0.0;
   a.damping_work = st.has_attr("damping_work") ? st.attr_double("damping_work") : 0.0;
@@ -467,10 +562,15 @@ void read_shear_state(const std::string& path, Apparatus& a) {
   a.fragmentation.events = read_crush_events(st, "crush_table");
   if (st.has("growing")) {
     const h5::Group gg = st.group("growing");
-    const auto gid = gg.read<std::int64_t>("id").data, gb = gg.read<std::int64_t>("progress").data,
-               ge = gg.read<std::int64_t>("event").data;
-    const auto r0 = gg.read<double>("r0").data, r1 = gg.read<double>("r1").data;
-    for (std::size_t k = 0; k < gid.size(); ++k) a.fragmentation.growing.push_back({gid[k], gb[k], r0[k], r1[k], ge[k]});
+    const auto gid = column<std::int64_t>(gg, "id", kAnyRows);
+    const std::size_t ng = gid.size();
+    const auto gb = column<std::int64_t>(gg, "progress", ng), ge = column<std::int64_t>(gg, "event", ng);
+    const auto r0 = column<double>(gg, "r0", ng), r1 = column<double>(gg, "r1", ng);
+    for (std::size_t k = 0; k < ng; ++k) {
+      if (P.index_of(gid[k]) < 0) bad("/state/growing/id", "row " + std::to_string(k) + ": no particle " +
+                                                               std::to_string(gid[k]));
+      a.fragmentation.growing.push_back({gid[k], gb[k], r0[k], r1[k], ge[k]});
+    }
   }
   if (a.stage == Stage::shear && !a.cfg.unbreakable) a.fragmentation.init(sim.particles);
 
@@ -483,13 +583,30 @@ void read_shear_state(const std::string& path, Apparatus& a) {
   a.gradation = {};
   if (root.has("gradation")) {
     const h5::Group g = root.group("gradation");
-    a.gradation.size = g.read<double>("size").data;
-    a.gradation.target_passing = g.read<double>("target_passing").data;
-    a.gradation.generated_passing = g.read<double>("generated_passing").data;
+    a.gradation.size = column<double>(g, "size", kAnyRows);
+    a.gradation.target_passing = column<double>(g, "target_passing", a.gradation.size.size());
+    a.gradation.generated_passing = column<double>(g, "generated_passing", a.gradation.size.size());
   }
   a.prepare_series = read_series(root, "prepare_series");
   a.shear_series = read_series(root, "series");
   a.snapshots = read_snapshots(root);
+}
+
+}  // namespace
+
+json read_state_config(const std::string& path) {
+  return read_state_file(path, [&](const h5::Group& root) { return config_of(path, root); });
+}
+
+Stage read_state_stage(const std::string& path) {
+  return read_state_file(path, [&](const h5::Group& root) { return stage_of(path, root.group("state")); });
+}
+
+void read_shear_state(const std::string& path, Apparatus& a) {
+  read_state_file(path, [&](const h5::Group& root) {
+    read_state(path, root, a);
+    return 0;
+  });
 }
 
 void write_shear_result(h5::Group& root, const Apparatus& a, const json& config) {

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "crushbox/io/shear_config.hpp"
 #include "crushbox/shear/apparatus.hpp"
 
 namespace crushbox {
@@ -28,10 +29,22 @@ std::string utc_now();
 // after a forced rebuild request, see docs/shear.md).
 void write_shear_state(h5::Group& root, const shear::Apparatus& a, const nlohmann::ordered_json& config,
                        const std::vector<Simulation::HistoryEntry>& history);
+// A state file that cannot be used: not a state, a dataset of the wrong shape or type, a
+// config attribute that is not JSON. Bad input (exit status 2, like a ConfigError); the
+// message names the file and the dataset or attribute.
+class StateError : public ConfigError {
+ public:
+  using ConfigError::ConfigError;
+};
+
 // The resolved config stored in a state file.
 nlohmann::ordered_json read_state_config(const std::string& path);
+// The stage a state file was saved in (a prepare checkpoint: compress or consolidate; the
+// end of prepare: consolidated; a shear checkpoint: shear).
+shear::Stage read_state_stage(const std::string& path);
 // Restores a state file into `a` (constructed from the file's config): after this the
-// next step is the one the saved run would have taken.
+// next step is the one the saved run would have taken. Every dataset's type and shape is
+// checked against the particle, wall, contact and row counts; throws StateError.
 void read_shear_state(const std::string& path, shear::Apparatus& a);
 
 // The result of `crushbox shear`.

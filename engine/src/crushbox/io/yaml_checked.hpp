@@ -5,8 +5,12 @@
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "crushbox/types.hpp"
 
@@ -31,6 +35,33 @@ class Ctx {
   std::string file_;
   Raise raise_;
 };
+
+// The whole text of an input file (`what`: "run config", "scene file"); a directory or an
+// unreadable file is an error naming the path.
+inline std::string read_input_file(const std::string& path, const std::string& what, Ctx::Raise raise) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) raise(path + ": is a directory, not a " + what);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) raise(path + ": cannot open the " + what);
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) raise(path + ": cannot read the " + what);
+  return text.str();
+}
+
+// The single YAML document of `text` (a null node if it is empty). A second document
+// (after `---`) is refused: it would otherwise be ignored without a word.
+inline YAML::Node load_one_document(const Ctx& c, const std::string& text) {
+  std::vector<YAML::Node> docs;
+  try {
+    docs = YAML::LoadAll(text);
+  } catch (const YAML::ParserException& e) {
+    c.fail(e.mark, "", "YAML syntax error: " + e.msg);
+  }
+  if (docs.size() > 1)
+    c.fail(docs[1].Mark(), "", "a second YAML document starts here (after ---): the file must hold exactly one");
+  return docs.empty() ? YAML::Node() : docs[0];
+}
 
 inline std::string describe(const YAML::Node& n) {
   switch (n.Type()) {

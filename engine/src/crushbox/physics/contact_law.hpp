@@ -95,8 +95,12 @@ CRUSHBOX_INLINE double normal_force(const ContactParams& p, const ContactKinemat
 }
 
 // Tangential part: incremental spring Fs += ks·v_t·dt (rotated into the current plane
-// first), Coulomb cap |Fs| <= μ·kn·δ. The optional shear dashpot c_s·v_t acts only while
-// the contact sticks (PFC convention: no dashpot force in gross sliding).
+// first), Coulomb cap |Fs| <= μ·kn·δ. The cap is on the linear normal force kn·δ, not on
+// the total with the normal dashpot (PFC linear/rrlinear convention): the dashpot does not
+// press the surfaces together, and a cap following it would vary with the closing speed
+// and vanish where an opening contact clips F_n. So with β_n > 0, |F_t| may exceed μ·|F_n|
+// (docs/scene.md). The optional shear dashpot c_s·v_t acts only while the contact sticks
+// (PFC convention: no dashpot force in gross sliding).
 CRUSHBOX_INLINE Lane3 tangential_force(const ContactParams& p, const ContactKinematics& k, double fn_spring,
                                       double damp_s, double dt, Lane3& spring) {
   const Lane3 vt = k.v_rel - k.v_rel.dot(k.n) * k.n;
@@ -107,7 +111,8 @@ CRUSHBOX_INLINE Lane3 tangential_force(const ContactParams& p, const ContactKine
 }
 
 // Rolling part (Iwashita–Oda): Mr += kr·ω_bend·dt with kr = ks·R̄², ω_bend the part of
-// the relative angular velocity normal to n (twist is free); cap |Mr| <= μr·R̄·kn·δ.
+// the relative angular velocity normal to n (twist is free); cap |Mr| <= μr·R̄·kn·δ, on the
+// spring force kn·δ for the reason given at tangential_force.
 CRUSHBOX_INLINE Lane3 rolling_moment(const ContactParams& p, const ContactKinematics& k, double fn_spring,
                                     double dt, Lane3& spring) {
   const Lane3 wb = k.w_rel - k.w_rel.dot(k.n) * k.n;
