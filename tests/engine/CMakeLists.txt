@@ -29,7 +29,7 @@ target_compile_definitions(test_shear_config PRIVATE CRUSHBOX_EXE="$<TARGET_FILE
   CRUSHBOX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_shear_config crushbox)
 set(CRUSHBOX_SHEAR_FIXTURE_DIR "${CMAKE_CURRENT_BINARY_DIR}/shear_fixture")
-foreach(t test_shear_prepare test_shear_run)
+foreach(t test_shear_prepare test_shear_run test_robustness)
   add_executable(${t} ${t}.cpp)
   target_link_libraries(${t} PRIVATE crushbox_io GTest::gtest_main)
   target_compile_definitions(${t} PRIVATE CRUSHBOX_EXE="$<TARGET_FILE:crushbox>"
@@ -38,3 +38,5 @@ foreach(t test_shear_prepare test_shear_run)
 endforeach()
 gtest_discover_tests(test_shear_prepare DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_SETUP shear_state TIMEOUT 600)
 gtest_discover_tests(test_shear_run DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED shear_state TIMEOUT 600)
+# Issue 19: full disks (a tiny tmpfs, skipped without root), corrupt states, odd resumes.
+gtest_discover_tests(test_robustness DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED shear_state TIMEOUT 300)

@@ -147,3 +147,28 @@ TEST(ObliqueImpact, ShearDashpotOffInSlidingAndCapOnSpringForce) {
     report("oblique beta_n=0.3: |Jt|/Jn (not mu)", Jt / Jn, mu);
   }
 }
+
+// The convention on its own, one evaluation of the law: the Coulomb and rolling caps are
+// μ·kn·δ and μr·R̄·kn·δ (PFC linear / rrlinear), the linear spring part of the normal force
+// without its dashpot. While the contact opens (v_n > 0) the dashpot lowers F_n below
+// kn·δ, so a sliding contact then carries |F_t| > μ·|F_n|.
+TEST(ContactLaw, CapsUseTheSpringNormalForceNotTheDampedOne) {
+  ContactParams p;
+  p.beta_n = 0.5;
+  ContactKinematics k;
+  k.n = Lane3(0, 0, 1);
+  k.overlap = 1e-6;                 // [m]
+  k.v_rel = Lane3(1.0, 0, 0.5);     // sliding at 1 m/s, opening at 0.5 m/s
+  k.w_rel = Lane3(1e6, 0, 0);       // bending far past the rolling cap [rad/s]
+  k.m_eff = 1.7e-4;                 // [kg]
+  k.r_eff = 1.25e-3;                // [m]
+  ContactHistory h;
+  const ContactResult r = evaluate_contact(p, k, 1e-5, h);  // one step of 10 us: the spring passes both caps
+  const double spring = p.kn * k.overlap;  // 550 N
+  ASSERT_LT(r.fn, 0.9 * spring) << "the dashpot must lower F_n noticeably for the test to mean anything";
+  EXPECT_NEAR(r.ft.norm(), p.mu * spring, 1e-12 * p.mu * spring);
+  EXPECT_GT(r.ft.norm(), p.mu * r.fn);
+  EXPECT_NEAR(r.moment.norm(), p.mu_roll * k.r_eff * spring, 1e-12 * p.mu_roll * k.r_eff * spring);
+  EXPECT_GT(r.moment.norm(), p.mu_roll * k.r_eff * r.fn);
+  report("cap on kn*delta: |F_t| / (mu |F_n|)", r.ft.norm() / (p.mu * r.fn), spring / r.fn);
+}
