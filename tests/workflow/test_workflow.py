@@ -101,6 +101,16 @@ def test_schema_rejects_bad_value_naming_the_key(tmp_path, overlay, key):
     assert key in out, out
 
 
+def test_engine_key_typo_fails_the_dry_run_naming_the_key(tmp_path):
+    """The schema checks section names only; the engine's key list (engine_keys.json) the rest."""
+    bad = tmp_path / "typo.yaml"
+    bad.write_text("main:\n  run:\n    box: {widht_mm: 88}\n")
+    r = dry_run("config/profiles/smoke.yaml", str(bad))
+    out = r.stdout + r.stderr
+    assert r.returncode != 0, out
+    assert "main.run.box.widht_mm: not an engine run key (known here: width_mm, height_mm" in out, out
+
+
 def test_plan_errors_are_workflow_errors(tmp_path):
     bad = tmp_path / "bad.yaml"
     bad.write_text("vtk: {runs: [no_such_run]}\n")

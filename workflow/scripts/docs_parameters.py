@@ -30,7 +30,7 @@ sys.path.insert(0, HERE)
 
 from make_parameters import parse_docs, table  # noqa: E402
 from runs import Plan, deep_merge  # noqa: E402
-from wfio import write_text_atomic  # noqa: E402
+from wfio import write_or_check  # noqa: E402
 
 INTRO = (
     "Every engine parameter of the {read} shear runs of the `{profile}` profile (config/config.yaml"
@@ -85,15 +85,7 @@ def main(argv=None) -> int:
         print(f"docs_parameters: engine not found: {a.engine} (build it, or pass --engine)", file=sys.stderr)
         return 2
     text = render(a.overlay, a.engine)
-    if a.check:
-        old = open(a.output, encoding="utf-8").read() if os.path.exists(a.output) else ""
-        if old != text:
-            print(f"docs_parameters: {a.output} is out of date; regenerate with "
-                  "/usr/bin/python3 workflow/scripts/docs_parameters.py", file=sys.stderr)
-            return 1
-        return 0
-    write_text_atomic(a.output, text)
-    return 0
+    return write_or_check(a.output, text, a.check, "docs_parameters")
 
 
 if __name__ == "__main__":

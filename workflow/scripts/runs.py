@@ -36,6 +36,23 @@ def deep_merge(base: dict, over: dict) -> dict:
     return out
 
 
+def unknown_keys(cfg, keys, where: str) -> list[str]:
+    """The keys of an engine run config (or part of one) that the engine does not know, as
+    messages naming each by its path from `where`. `keys` is the engine's key tree
+    (workflow/schemas/engine_keys.json); values are not checked here (the engine does)."""
+    errors = []
+    if isinstance(keys, dict) and isinstance(cfg, dict):
+        for k, v in cfg.items():
+            if k not in keys:
+                errors.append(f"{where}.{k}: not an engine run key (known here: {', '.join(keys)}; docs/shear.md)")
+            else:
+                errors += unknown_keys(v, keys[k], f"{where}.{k}")
+    elif isinstance(keys, list) and isinstance(cfg, list):
+        for i, v in enumerate(cfg):
+            errors += unknown_keys(v, keys[0], f"{where}[{i}]")
+    return errors
+
+
 def group_q0(group: str) -> float | None:
     """q0 [MPa] from a group name (`q3.00` -> 3.0), None for `unbreakable`."""
     m = GROUP_RE.match(group)
@@ -200,6 +217,21 @@ class Plan:
         if name in self.states:
             return self.states[name]
         return self.simulation(name)["config"]
+
+    def engine_key_errors(self, keys: dict) -> list[str]:
+        """Misspelt engine keys: in the profile's sections that become run configs (named as
+        in the profile, e.g. main.run.box.widht_mm), else in any planned run config."""
+        c = self.config
+        errors = []
+        for section in ("main", "validation"):
+            if isinstance(c.get(section), dict) and "run" in c[section]:
+                errors += unknown_keys(c[section]["run"], keys, f"{section}.run")
+        errors += unknown_keys(c.get("crushing", {}), keys["crushing"], "crushing")
+        if errors:
+            return errors
+        for name, cfg in list(self.states.items()) + [(e["name"], e["config"]) for e in self.simulations()]:
+            errors += unknown_keys(cfg, keys, f"run config {name}")
+        return errors
 
     def manifest_runs(self) -> list[dict]:
         keys = ("name", "kind", "group", "q0_MPa", "sigma_kPa", "seed", "shear_velocity_mm_s",

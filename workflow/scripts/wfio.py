@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import sys
 
 
 def write_text_atomic(path: str, text: str) -> None:
@@ -11,3 +12,17 @@ def write_text_atomic(path: str, text: str) -> None:
     with open(tmp, "w", encoding="utf-8") as f:
         f.write(text)
     os.replace(tmp, path)
+
+
+def write_or_check(path: str, text: str, check: bool, name: str) -> int:
+    """A generated file: write it (0), or with check compare it with the file on disk and
+    say how to regenerate it when it differs (1). `name` is the generating script."""
+    if not check:
+        write_text_atomic(path, text)
+        return 0
+    old = open(path, encoding="utf-8").read() if os.path.exists(path) else ""
+    if old != text:
+        print(f"{name}: {path} is out of date; regenerate with /usr/bin/python3 workflow/scripts/{name}.py",
+              file=sys.stderr)
+        return 1
+    return 0
