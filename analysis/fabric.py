@@ -76,3 +76,22 @@ def contact_forces(snapshot: Snapshot, include_walls: bool = False) -> dict[str,
     return {"normal": np.asarray(c["normal"], dtype=float)[keep],
             "fn": np.abs(np.asarray(c["fn"], dtype=float)[keep]),
             "ft": np.linalg.norm(np.asarray(c["ft"], dtype=float)[keep].reshape(-1, 3), axis=1)}
+
+
+def original_contacts(snapshot: Snapshot) -> np.ndarray:
+    """Mask over contact_forces(snapshot)'s contacts: both particles originals (generation 0).
+    All False when the snapshot lacks the ids or generations to tell."""
+    c, p = snapshot.contacts, snapshot.particles
+    if not c or "id_i" not in c or "generation" not in (p or {}):
+        return np.zeros(len(contact_forces(snapshot)["fn"]), dtype=bool)
+    keep = np.asarray(c["wall"]) < 0
+    ids = np.asarray(p["id"])
+    gen = np.asarray(p["generation"])
+    order = np.argsort(ids)
+    def generation_of(x):
+        k = np.clip(np.searchsorted(ids, x, sorter=order), 0, len(ids) - 1)
+        found = ids[order[k]] == x
+        return np.where(found, gen[order[k]], -1)
+    gi = generation_of(np.asarray(c["id_i"])[keep])
+    gj = generation_of(np.asarray(c["id_j"])[keep])
+    return (gi == 0) & (gj == 0)

@@ -189,9 +189,34 @@ def first_step_crushes(event_step: np.ndarray, first_shear_step: int) -> int:
 def later_crushing_onset(event_u: np.ndarray, event_step: np.ndarray, first_shear_step: int,
                          min_events: int = 1) -> float | None:
     """crushing_onset [m] of the events after the first step of shear (context for the
-    onset claims; the claims themselves use crushing_onset)."""
+    onset claims, beside collective_onset)."""
     later = np.asarray(event_step) > first_shear_step
     return crushing_onset(np.asarray(event_u, dtype=float)[later], min_events)
+
+
+def onset_count(original_count: int, fraction: float) -> int:
+    """Originals [-] that must have crushed for the collective onset: ceil(fraction · N0), at
+    least 1 (a specimen of 260 originals at 1 % needs 3)."""
+    if not 0 < fraction < 1:
+        raise ValueError(f"onset fraction must be in (0, 1), got {fraction}")
+    return max(1, math.ceil(fraction * original_count - 1e-9))
+
+
+def collective_onset(event_u: np.ndarray, event_generation: np.ndarray, event_step: np.ndarray,
+                     first_shear_step: int, original_count: int, fraction: float) -> float | None:
+    """The crushing onset [m]: the shear displacement at which onset_count(N0, fraction)
+    originals have crushed, the crushes at the first step of shear left out (they were above
+    their strength before the shear began). Collective, so that the weakest one of thousands
+    of Weibull strengths does not decide it (config/claims.yaml `analysis.onset_fraction`).
+    None when fewer originals crushed."""
+    keep = (np.asarray(event_generation) == 0) & (np.asarray(event_step) > first_shear_step)
+    return crushing_onset(np.asarray(event_u, dtype=float)[keep], onset_count(original_count, fraction))
+
+
+def weakest_strength_ratio(fraction: float, m: float, d: float, d0: float) -> float:
+    """Strength [in units of q0] below which the weakest `fraction` of particles of size d lie
+    under Weibull survival exp(−(d/d0)³·(q/q0)^m): (d0/d)^(3/m)·(−ln(1 − fraction))^(1/m)."""
+    return (d0 / d) ** (3.0 / m) * (-math.log1p(-fraction)) ** (1.0 / m)
 
 
 def crushed_fraction(event_generation: np.ndarray, original_count: int) -> float:

@@ -11,9 +11,7 @@ Bad input: one line naming the file on stderr, exit status 2.
 from __future__ import annotations
 
 import argparse
-import json
 import math
-import os
 import sys
 from datetime import datetime
 from pathlib import Path
@@ -21,6 +19,8 @@ from pathlib import Path
 import numpy as np
 
 from analysis import fabric, metrics
+from analysis.atomic import write_json_atomic
+from analysis.config import load_config
 from analysis.reader import ShearResult, Snapshot, load_result
 
 SUMMARY_FORMAT = "crushbox.shear_summary"
@@ -41,12 +41,17 @@ def snapshot_fabric(snap: Snapshot, box_width: float) -> dict:
     """Fabric numbers of one snapshot: contact count, mean forces [N], and the Fourier fit
     (f0 [N], a [-], theta_a [deg]) of the mean-force rose for each force and projection."""
     c = fabric.contact_forces(snap)
+    orig = fabric.original_contacts(snap)
     out = {"target_displacement_m": _f(snap.target_displacement),
            "shear_displacement_m": _f(snap.shear_displacement),
            "displacement_fraction": _f(snap.shear_displacement / box_width),
            "contacts": int(len(c["fn"])),
            "mean_normal_force_N": _f(c["fn"].mean()) if len(c["fn"]) else None,
            "mean_tangential_force_N": _f(c["ft"].mean()) if len(c["ft"]) else None,
+           # C13's measure: force between originals, which new fragment contacts cannot dilute
+           "original_contacts": int(np.count_nonzero(orig)),
+           "mean_normal_force_originals_N": _f(c["fn"][orig].mean()) if np.any(orig) else None,
+           "normal_force_p90_N": _f(np.percentile(c["fn"], 90)) if len(c["fn"]) else None,
            "anisotropy": {}}
     for force, vals in zip(ROSE_FORCES, (c["fn"], c["ft"])):
         out["anisotropy"][force] = {}
@@ -85,6 +90,17 @@ def _engine_balances(c: dict) -> dict | None:
         "smallest_inertial_number": _f(c["smallest_inertial_number"]),
     }
     return out
+
+
+def _inertial(s: dict) -> dict | None:
+    """Mean, median and max inertial number over the shear (None without the column)."""
+    if "inertial_number" not in s:
+        return None
+    i = np.asarray(s["inertial_number"], dtype=float)
+    i = i[np.isfinite(i)]
+    if not i.size:
+        return None
+    return {"mean": _f(i.mean()), "median": _f(np.median(i)), "max": _f(i.max())}
 
 
 def _specimen(initial: dict | None, box_width: float, params: dict) -> dict | None:
@@ -132,6 +148,12 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "q0_MPa": None if r.unbreakable else _f(crushing["q0_MPa"]),
         "weibull_modulus": _f(crushing.get("weibull_modulus", 3.3)),
         "shear_velocity_mm_s": _f(r.config.get("shear", {}).get("velocity_mm_s")),
+        # The protocol the claims page states: stiffness scale (1 where the engine has no such
+        # key) and the children's growth duration, in steps and in time.
+        "stiffness_scale": _f((r.config.get("contact") or {}).get("stiffness_scale", 1.0)),
+        "growth_steps": None if r.unbreakable else crushing.get("growth_steps"),
+        "growth_duration_s": None if r.unbreakable or crushing.get("growth_steps") is None
+        else _f(crushing["growth_steps"] * r.dt),
         "box_width_m": r.box_width, "box_height_m": r.box_height,
         "params": dict(params),
         "particles": {"original_count": n0, "final_count": int(len(final_d))},
@@ -144,11 +166,16 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "crushing": {
             "events": int(len(ev["generation"])),
             "events_by_generation": metrics.counts_by_generation(ev["generation"], 4),
-            "onset_displacement_m": _f(metrics.crushing_onset(ev["shear_displacement"],
-                                                              params["onset_events"])),
+            # The onset of the claims is collective; the first event is context only.
+            "onset_displacement_m": _f(metrics.collective_onset(
+                ev["shear_displacement"], ev["generation"], ev["step"], first_step, n0,
+                params["onset_fraction"])),
+            "onset_fraction": params["onset_fraction"],
+            "onset_originals": metrics.onset_count(n0, params["onset_fraction"]),
+            "first_event_displacement_m": _f(metrics.crushing_onset(ev["shear_displacement"])),
             "first_step_events": metrics.first_step_crushes(ev["step"], first_step),
             "later_onset_displacement_m": _f(metrics.later_crushing_onset(
-                ev["shear_displacement"], ev["step"], first_step, params["onset_events"])),
+                ev["shear_displacement"], ev["step"], first_step)),
             "crushed_fraction": metrics.crushed_fraction(ev["generation"], n0),
             "crushed_twice_fraction": metrics.crushed_twice_fraction(
                 ev["parent_id"], ev["child_ids"], ev["generation"], n0),
@@ -170,8 +197,7 @@ def summarise(r: ShearResult, params: dict) -> dict:
             np.asarray(s["height"], dtype=float), params["diagonal_band_mm"] * 1e-3,
             params["shear_band_mm"] * 1e-3),
         "servo": {k: v if isinstance(v, int) else _f(v) for k, v in r.servo.items()},
-        "inertial_number": {"mean": _f(np.mean(s["inertial_number"])),
-                            "max": _f(np.max(s["inertial_number"]))},
+        "inertial_number": _inertial(s),
         # Solid volume after / before shear: fragments conserve volume once grown (SPEC §2.3).
         "volume_balance": _f(np.sum(final_d ** 3) / np.sum((2 * initial["r"]) ** 3))
         if initial is not None else None,
@@ -189,20 +215,7 @@ def summarise(r: ShearResult, params: dict) -> dict:
     return out
 
 
-def write_json_atomic(obj, path: Path) -> None:
-    """Writes obj as JSON to path via a temporary file in the same directory and a rename,
-    so a reader never sees a half-written file."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.tmp{os.getpid()}")
-    with open(tmp, "w") as f:
-        json.dump(obj, f, indent=1, allow_nan=False)
-        f.write("\n")
-    os.replace(tmp, path)
-
-
 def main(argv=None) -> int:
-    from analysis.claims import load_config  # the one loader of config/claims.yaml
     ap = argparse.ArgumentParser(description="Summarise one crushbox shear result (JSON).")
     ap.add_argument("result", type=Path, help="RESULT.h5 of `crushbox shear`")
     ap.add_argument("-o", "--output", required=True, type=Path, help="SUMMARY.json")

@@ -12,12 +12,12 @@ when the result does not store parents). ASCII, no library beyond numpy.
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 from pathlib import Path
 
 import numpy as np
 
+from analysis.atomic import write_text_atomic
 from analysis.reader import Snapshot, load_result
 
 
@@ -63,16 +63,6 @@ def polydata(particles: dict, comment: str = "") -> str:
     )
 
 
-def write_atomic(path: Path, text: str) -> None:
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        tmp.write_text(text, encoding="ascii", errors="xmlcharrefreplace")
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
 def export(result: Path, out_dir: Path) -> list[Path]:
     res = load_result(result)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -84,7 +74,7 @@ def export(result: Path, out_dir: Path) -> list[Path]:
         path = out_dir / f"{stem}_{tag}.vtp"
         comment = (f"crushbox {Path(result).name}, {tag}, step {snap.step}, "
                    f"shear displacement {snap.shear_displacement * 1e3:.3f} mm")
-        write_atomic(path, polydata(snap.particles, comment))
+        write_text_atomic(path, polydata(snap.particles, comment), encoding="ascii", errors="xmlcharrefreplace")
         written.append(path)
     return written
 

@@ -1,8 +1,8 @@
-# Thresholds of the claims checker (analysis/claims.py; definitions in docs/claims.md).
-# Chosen from the paper's words (SPEC §4, paper §3) BEFORE any breakable result existed, and
-# not to be tuned to results: a failing claim is a finding. The workflow copies this file
-# into the manifest's "claims" dict; the checker falls back to this file when it is absent.
-# Units are in the key names.
+# Thresholds of the claims checker (analysis/claims/; definitions in docs/claims.md), loaded
+# by analysis/config.py. Chosen from the paper's words (SPEC §4, paper §3) and from the
+# statistics of the ensemble, not tuned to results: a failing claim is a finding. The
+# workflow copies this file into the manifest's "claims" dict; the checker falls back to this
+# file when it is absent. Units are in the key names.
 
 # Parameters of the metrics themselves (analysis/summarise.py uses them too, so that the
 # summaries and the verdicts measure the same thing).
@@ -14,8 +14,19 @@ analysis:
   # Residual stress = mean over the last 10 % of the displacement (15.8–17.6 mm): the paper
   # gives no definition; the last tenth is the part of Fig. 10 it calls residual.
   residual_fraction: 0.1
-  # "particles started to crush" = the first crush event.
-  onset_events: 1
+  # "particles started to crush" = the collective onset (analysis/metrics.py
+  # collective_onset): the displacement at which this fraction of the originals has crushed,
+  # the crushes at the first step of shear left out. Why 1 %: under Weibull survival
+  # exp(-(d/d0)^3 (q/q0)^m), m = 3.3, d = 5 mm, d0 = 3 mm, the weakest fraction f of the
+  # originals is weaker than q0 * 0.628 * (-ln(1-f))^(1/m): the weakest one of 3,611
+  # (f = 1/3611) at 0.053 q0, the weakest 1 % (36 originals) at 0.156 q0, 5 % at 0.256 q0.
+  # The strength of the k-th weakest scatters between specimens by about psi1(k)^(1/2)/m
+  # (the log of a Gamma(k) order statistic over m): 39 % for k = 1, 5 % for k = 36. So the
+  # first event is one particle in the weak tail whose strength is barely determined, while
+  # 1 % is decided by the specimen's stress (to 5 % in strength) and is still the start of
+  # crushing (Fig. 10's separation needs crushing to move tau; 36 of 3,611 is the least the
+  # paper's Fig. 7 would show as a visible cluster). The first event is kept as context.
+  onset_fraction: 0.01
   # A crush event is "along" a line if the line passes through the crushed particle: its
   # centre within one original particle radius (2.5 mm) of the box diagonal / shear plane.
   diagonal_band_mm: 2.5
@@ -27,31 +38,58 @@ analysis:
   porosity_layer_diameters: 1.4
   porosity_margin_diameters: 2.0
 
+ensemble:
+  # How a comparison becomes a verdict (analysis/claims/verdict.py). Each comparison is a
+  # signed statistic per seed (a paired difference within one seed's specimens, or a value
+  # minus a threshold) whose claimed direction is positive. Pass: its ensemble mean exceeds
+  # t * SE + the comparison's resolution margin; fail: the mean is below -(t * SE + margin);
+  # inconclusive otherwise. SE = s / sqrt(n) over n seeds; t the one-sided Student quantile
+  # at `alpha` with the degrees of freedom of s (t -> 1.96, "2 standard errors", for many).
+  alpha: 0.025
+  # s pooled over the comparisons of one part that measure the same quantity (same
+  # protocol, same units): with 2-3 seeds one comparison alone has 1-2 degrees of freedom,
+  # and a t of 4.3-12.7; pooling over the stresses and groups of a part gives the scatter
+  # as a measurement instead of a guess. false: each comparison its own s.
+  pool_scatter: true
+  # Scatter to use when a comparison has a single seed, per statistic (same keys as the
+  # comparisons' `quantity`, units of the statistic). Left empty on purpose: no seed scatter
+  # has been measured at the paper's geometry yet (issue 16, section 1 will), and a guessed
+  # one would turn single realizations back into verdicts. A single seed is inconclusive.
+  fallback_sd: {}
+
 tolerances:
-  # Ordering claims ("X falls as q0 rises") allow a step against the trend of at most 2 % of
-  # the larger value: SPEC §2.4's rate-independence tolerance on tau/sigma, i.e. differences
-  # the runs do not resolve as quasi-static.
-  rel_order: 0.02
-  # Height orderings: 0.1 mm, 2 % of a particle diameter, below what Fig. 12 can show.
-  height_abs_mm: 0.1
-  # Displacement orderings (onsets, separations): 0.1 mm = two output rows.
+  # Resolution margins added to the scatter margin (measurement resolution, not scatter):
+  # displacements (onsets, separations) are read off output rows 0.05 mm apart, so two rows.
   displacement_abs_mm: 0.1
   # "close to" a displacement = within 10 % of the total shear displacement (1.76 mm of
   # 17.6 mm, a third of a particle diameter).
   close_fraction_of_displacement: 0.1
   # "about X" = within ±50 % of X (so "about 20 %" = 10–30 %).
   about_rel: 0.5
-  # Anisotropy a orderings: 0.02, the statistical resolution of a second-order fit to a few
-  # thousand contacts (≈ sqrt(2/C) for C ≈ 5000).
+  # Anisotropy a: 0.02, the statistical resolution of a second-order fit to a few thousand
+  # contacts (≈ sqrt(2/C) for C ≈ 5000): a margin of every anisotropy comparison, and roses
+  # whose a(0 %) is below it are near-isotropic and skipped (no direction to lose).
   anisotropy_abs: 0.02
 
 run_checks:
-  # A run whose servo did not hold the axial stress did not test the stated stress. Issue 3
-  # aims at a mean |sigma - sigma_target| / sigma_target under 1 %; 5 % is five times that
-  # aim, a gross failure (a breakable run at local damping 0.1 reached 50 %). Runs above it
-  # are listed in claims.md and every verdict that used them is marked; verdicts are not
-  # changed, so that nothing is hidden.
+  # A comparison that uses a run failing one of these checks is "not evaluable: run checks"
+  # (with the reason), whatever its numbers say; claims.md still shows what it would be.
+  # The servo must hold the axial stress: mean |sigma - sigma_target| / sigma_target at most
+  # 5 %, five times the servo's aim of 1 % (docs/shear.md).
   servo_mean_abs_deviation_max: 0.05
+  # Quasi-static: median inertial number over the shear at most SPEC §2.4's bound, 1e-3.
+  inertial_number_max: 1.0e-3
+  # Local damping's share of the walls' work (analysis/metrics.py damping_work_fraction) at
+  # most 5 %: docs/shear.md "Damping while shearing" measures the rate test passing at a
+  # 3.5 % share and failing at 11.6 %, the stress paying for damping on top of friction.
+  damping_work_fraction_max: 0.05
+  # Originals crushed at the first step of shear (already above their strength before
+  # shearing) at most the onset fraction: more, and the collective onset is decided by the
+  # consolidation, not by the shear.
+  first_step_crushed_fraction_max: 0.01
+  # Records a summary must carry for the checks above to be made; a run lacking one is gated
+  # ("missing record").
+  required_records: [servo, inertial_number, engine_balances, curves]
 
 C3:
   # "q0 larger than 4.5 MPa": the groups above 4.5 MPa.
@@ -78,13 +116,13 @@ C5:
   # "overlapped in the early stage": at least the first 5 % of the shear (0.88 mm).
   early_fraction: 0.05
 C9:
-  # "the strength envelope showed as a straight line": RMS residual of the linear fit at
-  # most 2 % of the mean peak stress (the same resolution as rel_order).
-  linear_max_rel_rms: 0.02
-  # "an obvious nonlinear relationship ... more serious for smaller q0": the weakest group's
-  # residual above the linearity bound, and the residual not falling as q0 falls by more
-  # than a quarter of that bound.
-  order_abs: 0.005
+  # Signed curvature of the envelope (analysis/metrics.py envelope_curvature): the second
+  # difference of peak tau against sigma, relative to the mean peak, per seed; negative =
+  # bending down (flattening at high stress), as the paper's crushable envelopes do.
+  # "showed as a straight line": the unbreakable curvature within +-0.02 of 0 (the ensemble
+  # mean with its margin inside the band) — 2 % of the strength over the tested range, the
+  # resolution Fig. 11 gives; outside it by more than the margin fails.
+  linear_band: 0.02
 C11:
   # "similar" final heights across axial stresses = spread (max − min) at most 20 % of the
   # mean final height change magnitude.
@@ -93,6 +131,9 @@ C11:
   # "the maximum height difference between different tests was 6.5 mm": about 6.5 mm.
   spread_group: q3.00
   spread_mm: 6.5
+  # "the specimen height after shearing ... was similar to 7.2 mm": the magnitude of the final
+  # height change at similar_group, averaged over the stresses, "about" (about_rel) 7.2 mm.
+  similar_mm: 7.2
 C12:
   # Figs. 13 and 14 "show the same pattern": normal and tangential force, both projections.
   roses: [[normal, xz], [tangential, xz], [normal, xy], [tangential, xy]]
@@ -101,16 +142,22 @@ C12:
   identical_f0_rel: 0.01
   identical_a_abs: 0.01
 C13:
-  # "the higher the particle strength, the larger the contact force": mean normal contact
-  # force (particle pairs) at the snapshots after crushing can have acted (10 %, 20 %).
+  # "the higher the particle strength, the larger the contact force" (Figs. 13-14, whose
+  # radius is the mean force per direction): the mean normal force between ORIGINAL
+  # particles (both generation 0), at the snapshots after crushing can have acted (10 %,
+  # 20 %). The mean over all contacts falls whenever fragments add contacts under the same
+  # load, which would restate C2; the originals' contacts are not diluted that way.
   snapshot_fractions: [0.1, 0.2]
+  measure: mean_normal_force_originals_N
 C14:
   # Fig. 8: q0 = 5.5 MPa; "mainly along the diagonal ... and the shear surface" is said of
   # 150 and 200 kPa (at 250/300 kPa crushing "extended to the entire specimen").
   group: q5.50
   sigma_kPa: [150, 200]
-  # "mainly" = more than half of the events (pooled over those runs) on a diagonal or the
-  # shear plane, where uniformly spread events would put about 27 %.
-  majority: 0.5
+  # "mainly along": the events are enriched in the bands over uniform spreading (fraction
+  # observed / fraction of the section's area, about 27 % uniform): the lower bound of the
+  # enrichment's confidence interval (binomial over the pooled events, at the ensemble's
+  # alpha) above 1 passes; its upper bound below 1 fails.
+  enrichment_min: 1.0
   # Fewer events than this cannot show where crushing is concentrated.
   min_events: 20

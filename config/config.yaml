@@ -20,6 +20,7 @@ threads:                       # engine threads per job (crushbox --threads), Sn
 main:                          # SPEC §1 test matrix: every group shears the same specimen per stress
   groups: [unbreakable, q3.00, q3.75, q4.50, q5.00, q5.50]
   axial_stresses_kPa: [150, 200, 250, 300]
+  seeds: [1]                   # specimen seeds of the whole matrix (claims: ensembles, paired per seed)
   run:
     box: {width_mm: 88, height_mm: 56}
     specimen: {porosity: 0.455, diameter_mm: 5.0, density_kg_m3: 2650}

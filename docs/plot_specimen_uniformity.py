@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from analysis import metrics
-from analysis.claims import load_config
+from analysis.config import load_config
 from analysis.reader import load_result
 
 ap = argparse.ArgumentParser()

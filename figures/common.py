@@ -150,12 +150,12 @@ def inertial_number(res: ShearResult) -> tuple[float, float]:
 
 def analysis_params(manifest: Manifest) -> dict:
     """The metric parameters (smoothing window, ...) the summaries and claims use: the
-    manifest's copy of config/claims.yaml, else that file through analysis.claims."""
+    manifest's copy of config/claims.yaml, else that file through analysis.config."""
     params = (manifest.raw.get("claims") or {}).get("analysis")
     if params:
         return dict(params)
     try:
-        from analysis.claims import load_config
+        from analysis.config import load_config
         return dict(load_config(None)["analysis"])
     except (ImportError, OSError, KeyError, ValueError):
         return {}

@@ -6,10 +6,11 @@ same directory, then a rename) with the metadata that would change from run to r
 """
 from __future__ import annotations
 
-import os
 from pathlib import Path
 
 import matplotlib
+
+from analysis.atomic import write_atomic, write_text_atomic as _write_text
 
 matplotlib.use("Agg")
 
@@ -87,14 +88,7 @@ def note(fig, text: str) -> None:
     fig.text(0.5, 0.005, text, ha="center", va="bottom", fontsize=7, color="#555555", style="italic")
 
 
-def _atomic(path: Path, write) -> None:
-    tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
+_atomic = write_atomic  # analysis/atomic.py, the one atomic writer
 
 
 PNG_METADATA = {"Software": None}
@@ -114,4 +108,4 @@ def save_figure(fig, out_dir: Path, stem: str) -> list[Path]:
 
 
 def write_text_atomic(path: Path, text: str) -> None:
-    _atomic(Path(path), lambda p: p.write_text(text, encoding="utf-8"))
+    _write_text(path, text)

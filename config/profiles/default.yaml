@@ -32,6 +32,9 @@ description: >-
   profile is the reference.
 
 main:
+  # Seeds of the main matrix: the claims' verdicts need >= 2 (one seed is inconclusive);
+  # each extra seed adds a full 6 x 4 matrix to the run time.
+  seeds: [1]
   run:
     # The paper's 88 x 88 x 56 mm box (config/config.yaml), compacted as in the paper
     # profile (friction 0.25 at 500 mm/s), to UFR 1e-2, with a servo cap of 500 mm/s: at

@@ -10,6 +10,8 @@ description: >-
   Checks the pipeline, not the physics.
 
 main:
+  # Two seeds of the whole matrix, so that CI runs the ensemble verdicts end to end.
+  seeds: [1, 2]
   run:
     box: {width_mm: 36, height_mm: 24}
     # 2000 mm/s blows up this small box. Frictionless compaction: with the calibrated 0.25 the

@@ -1,5 +1,6 @@
 """Synthetic run summaries (the layout of analysis.summarise) of a "paper-like" world built
-so that every claim C1–C14 holds, with knobs to break each one. No engine involved.
+so that every claim C1–C14 holds, with knobs to break each one, replicated over seeds (with
+optional noise on the numbers the claims read). No engine involved.
 
 Units as in the summaries: m, Pa, N; fractions [-].
 """
@@ -11,7 +12,7 @@ import math
 import numpy as np
 
 from analysis import metrics
-from analysis.claims import RunData
+from analysis.claims.runs import RunData
 
 GROUPS = {"unbreakable": None, "q3.00": 3.0, "q3.75": 3.75, "q4.50": 4.5, "q5.00": 5.0, "q5.50": 5.5}
 SIGMAS = (150.0, 200.0, 250.0, 300.0)
@@ -41,7 +42,7 @@ def crushed(q, sigma):
 
 
 def contraction_mm(q, sigma):
-    c55 = 7.0 + 0.1 * (sigma - 150.0) / 50.0
+    c55 = 7.0 + 0.3 * (sigma - 150.0) / 50.0
     c3 = 8.0 + 2.0 * (sigma - 150.0) / 50.0
     if q is None:
         return 6.5 + 0.05 * (sigma - 150.0) / 50.0
@@ -74,8 +75,9 @@ def summary(group: str, sigma: float) -> dict:
         return {"target_displacement_m": frac * 0.088, "shear_displacement_m": frac * 0.088,
                 "displacement_fraction": frac, "contacts": 6000,
                 "mean_normal_force_N": f0, "mean_tangential_force_N": 0.25 * f0,
-                "anisotropy": {"normal": {"xz": dict(fit), "xy": dict(fit, a=a_n / 3)},
-                               "tangential": {"xz": dict(fit, f0_N=f0 / 4), "xy": dict(fit, f0_N=f0 / 4, a=a_n / 3)}}}
+                "mean_normal_force_originals_N": f0, "normal_force_p90_N": 2 * f0,
+                "anisotropy": {"normal": {"xz": dict(fit), "xy": dict(fit, a=a_n / 1.5)},
+                               "tangential": {"xz": dict(fit, f0_N=f0 / 4), "xy": dict(fit, f0_N=f0 / 4, a=a_n / 1.5)}}}
     strong = 1.5 - 0.5 * F
     return {
         "format": "crushbox.shear_summary", "format_version": 1, "seed": 1,
@@ -86,7 +88,10 @@ def summary(group: str, sigma: float) -> dict:
         "residual": {"tau_Pa": float(metrics.residual(U, tau)), "ratio": 0.0},
         "height_change": {"final_m": dh_final, "min_m": dh_final, "max_m": 0.0},
         "crushing": {"events": events, "events_by_generation": [int(N0 * F), events - int(N0 * F), 0, 0],
-                     "onset_displacement_m": on, "crushed_fraction": F, "crushed_twice_fraction": twice},
+                     "onset_displacement_m": on, "first_event_displacement_m": None if on is None else on / 4,
+                     "first_step_events": 0, "crushed_fraction": F, "crushed_twice_fraction": twice},
+        "servo": {"mean_abs_deviation": 0.004}, "inertial_number": {"mean": 4e-4, "median": 4e-4, "max": 8e-4},
+        "engine_balances": {"damping_work_fraction": 0.02}, "shear_velocity_mm_s": 50.0,
         "snapshots": [snap(0.0, 0.3, fn_mean), snap(0.1, (0.3 + a_end) / 2, fn_mean * strong * 1.2),
                       snap(0.2, a_end, fn_mean * strong)],
         "crush_spatial": {"events": events, "either": 0.6 if events else None,
@@ -98,14 +103,46 @@ def summary(group: str, sigma: float) -> dict:
     }
 
 
-def world(groups=GROUPS, sigmas=SIGMAS) -> list[RunData]:
-    """Every (group, sigma) run of the passing world, as the checker's RunData."""
-    return [RunData(name=f"{gname}_s{s:g}", group=gname, sigma_kPa=s, q0_MPa=GROUPS[gname], seed=1,
-                    s=summary(gname, s)) for gname in groups for s in sigmas]
+def world(groups=GROUPS, sigmas=SIGMAS, seeds=(1, 2, 3)) -> list[RunData]:
+    """Every (group, sigma, seed) run of the passing world, as the checker's RunData; every
+    seed is the same deterministic world (zero scatter) until noise() is applied."""
+    return [RunData(name=f"{gname}_s{s:g}" + ("" if n == seeds[0] else f"_seed{n}"), group=gname, sigma_kPa=s,
+                    q0_MPa=GROUPS[gname], seed=n, s=summary(gname, s), kind="main" if n == seeds[0] else "ensemble")
+            for n in seeds for gname in groups for s in sigmas]
 
 
-def find(runs: list[RunData], group: str, sigma: float) -> RunData:
-    return next(r for r in runs if r.group == group and r.sigma_kPa == sigma)
+def find(runs: list[RunData], group: str, sigma: float, seed: int | None = None) -> RunData:
+    """The run of (group, sigma) of `seed` (the first seed if None)."""
+    return next(r for r in runs if r.group == group and r.sigma_kPa == sigma and (seed is None or r.seed == seed))
+
+
+def find_all(runs: list[RunData], group: str, sigma: float) -> list[RunData]:
+    """The runs of (group, sigma), every seed: a mutation that must hold for the ensemble."""
+    return [r for r in runs if r.group == group and r.sigma_kPa == sigma]
+
+
+# Noise on the numbers the claims read, per seed, at a scatter set relative to the world's
+# own differences: sd of peak tau/sigma 0.01 (the groups differ by 0.02-0.2), of height
+# change 0.1 mm (groups 0.2-3 mm apart), of crushed fractions 0.005, of onsets 0.1 mm.
+NOISE = {"peak_ratio": 0.01, "dh_mm": 0.1, "fraction": 0.005, "onset_mm": 0.1}
+
+
+def noise(runs: list[RunData], rng: np.random.Generator, scale: float = 1.0) -> list[RunData]:
+    """A copy of runs with independent noise (NOISE × scale) on peak, height, crushed
+    fractions and onset of every run."""
+    out = copy.deepcopy(runs)
+    for r in out:
+        s = r.s
+        dp = rng.normal(0, NOISE["peak_ratio"] * scale)
+        s["peak"]["ratio"] += dp
+        s["peak"]["tau_Pa"] += dp * s["axial_stress_Pa"]
+        s["height_change"]["final_m"] += rng.normal(0, NOISE["dh_mm"] * scale) * 1e-3
+        if r.breakable:
+            s["crushing"]["crushed_fraction"] = float(np.clip(s["crushing"]["crushed_fraction"]
+                                                              + rng.normal(0, NOISE["fraction"] * scale), 0, 1))
+            if s["crushing"]["onset_displacement_m"] is not None:
+                s["crushing"]["onset_displacement_m"] += rng.normal(0, NOISE["onset_mm"] * scale) * 1e-3
+    return out
 
 
 def with_seed(run: RunData, seed: int) -> RunData:

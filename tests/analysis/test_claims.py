@@ -1,16 +1,19 @@
-"""The claims checker on synthetic summaries: a world built to pass every claim, and one
-mutation per claim (or per part of a claim) built to fail it; missing runs → not evaluable."""
+"""The claims checker on synthetic ensembles: a world built to pass every claim (three seeds),
+one mutation per part of every claim built to fail it (applied to every seed), thresholds,
+inconclusive cases (one seed, scatter too large), noise at the configured scatter, seed
+mixing, run gating, and the report. Every test asserts on verdicts."""
 from __future__ import annotations
 
+import copy
 import json
 
 import numpy as np
 import pytest
 
 import synthetic_runs as synth
-from synthetic_runs import D, U, find, world
+from synthetic_runs import D, U, find, find_all, world
 from analysis import claims
-from analysis.claims import check, load_config, order_violations
+from analysis.claims import Comparison, check, judge, load_config
 
 CFG = load_config()
 IDS = [f"C{i}" for i in range(1, 15)]
@@ -20,300 +23,515 @@ def verdicts(runs, cfg=CFG):
     return {e["id"]: e for e in check(runs, cfg)["claims"]}
 
 
-def test_config_has_every_threshold_the_checker_reads():
-    for key in ("C3", "C4", "C5", "C9", "C11", "C12", "C13", "C14"):
+def parts_of(e):
+    return {p["name"]: p["verdict"] for p in e["parts"]}
+
+
+def test_config_has_every_section_the_checker_reads():
+    for key in ("C3", "C4", "C5", "C9", "C11", "C12", "C13", "C14", "ensemble", "run_checks"):
         assert key in CFG
-    assert CFG["C3"]["uncrushed_min"] == 0.9 and CFG["tolerances"]["about_rel"] == 0.5
+    assert CFG["analysis"]["onset_fraction"] == 0.01 and CFG["ensemble"]["alpha"] == 0.025
+    assert CFG["ensemble"]["fallback_sd"] == {}     # no scatter measured: one seed is inconclusive
 
 
-def test_passing_world_passes_every_claim():
+def test_passing_world_passes_every_part_of_every_claim():
     v = verdicts(world())
     assert {k: e["verdict"] for k, e in v.items()} == {k: "pass" for k in IDS}
-    # every entry carries the paper's words and a figure of SPEC §3
     for e in v.values():
-        assert e["paper_words"] and e["figures"][0].startswith("fig")
+        assert all(p["verdict"] == "pass" for p in e["parts"]), e["id"]
+        assert e["paper_words"] and e["paper"] and e["ours"] and e["figures"][0].startswith("fig")
+        assert e["seeds_agree"] == [3, 3]
 
 
-# ------------------------------------------------------------------ one failure per claim
-def _set_curve_events(r, final):
-    r.s["crushing"]["events"] = final
-    r.s["curves"]["crush_events_total"] = (np.minimum(np.asarray(r.s["curves"]["crush_events_total"]), final)).tolist()
+# ------------------------------------------------------------- one failure per part
+def each(runs, group, sigma):
+    return find_all(runs, group, sigma)
 
 
 def m_c1_displacement(runs):
-    r = find(runs, "q3.75", 250.0)
-    tot = np.asarray(r.s["curves"]["crush_events_total"])
-    half = np.searchsorted(U, D / 2)
-    tot[half:] = tot[half]            # no crushing in the second half
-    r.s["curves"]["crush_events_total"] = tot.tolist()
+    for r in each(runs, "q3.75", 250.0):
+        tot = np.asarray(r.s["curves"]["crush_events_total"])
+        half = np.searchsorted(U, D / 2, side="right") - 1
+        tot[half:] = tot[half]                     # nothing crushes in the second half
+        r.s["curves"]["crush_events_total"] = tot.tolist()
+        r.s["crushing"]["events"] = int(tot[-1])
 
 
 def m_c1_stress(runs):
-    # q3.75 crushes less at 300 than at 250 kPa (curve kept growing with displacement)
-    r, lower = find(runs, "q3.75", 300.0), find(runs, "q3.75", 250.0)
-    n = lower.s["crushing"]["events"] // 2
-    r.s["crushing"]["events"] = n
-    r.s["curves"]["crush_events_total"] = np.round(np.linspace(0, n, len(U))).astype(int).tolist()
+    for r, lower in zip(each(runs, "q3.75", 300.0), each(runs, "q3.75", 150.0)):
+        n = lower.s["crushing"]["events"] // 2
+        r.s["crushing"]["events"] = n
+        r.s["curves"]["crush_events_total"] = np.round(np.linspace(0, n, len(U))).astype(int).tolist()
 
 
 def m_c2(runs):
-    find(runs, "q5.50", 200.0).s["crushing"]["events"] = find(runs, "q4.50", 200.0).s["crushing"]["events"] * 2
+    for r, w in zip(each(runs, "q5.50", 200.0), each(runs, "q4.50", 200.0)):
+        r.s["crushing"]["events"] = w.s["crushing"]["events"] * 2
 
 
 def m_c3(runs):
-    find(runs, "q5.00", 300.0).s["crushing"]["crushed_fraction"] = 0.15
+    for r in each(runs, "q5.00", 300.0):
+        r.s["crushing"]["crushed_fraction"] = 0.15
 
 
 def m_c4_almost_all(runs):
-    find(runs, "q3.00", 250.0).s["crushing"]["crushed_fraction"] = 0.6
+    for r in each(runs, "q3.00", 250.0):
+        r.s["crushing"]["crushed_fraction"] = 0.6
 
 
 def m_c4_twice(runs):
-    find(runs, "q3.00", 250.0).s["crushing"]["crushed_twice_fraction"] = 0.45
+    for r in each(runs, "q3.00", 250.0):
+        r.s["crushing"]["crushed_twice_fraction"] = 0.45
 
 
 def m_c4_more(runs):
-    find(runs, "q3.00", 300.0).s["crushing"]["crushed_twice_fraction"] = 0.15
+    for r in each(runs, "q3.00", 300.0):
+        r.s["crushing"]["crushed_twice_fraction"] = 0.15
 
 
 def m_c5_early(runs):
-    r = find(runs, "q3.00", 200.0)
-    r.s["curves"]["shear_stress_Pa"] = (0.8 * np.asarray(r.s["curves"]["shear_stress_Pa"])).tolist()
+    for r in each(runs, "q3.00", 200.0):
+        r.s["curves"]["shear_stress_Pa"] = (0.5 * np.asarray(r.s["curves"]["shear_stress_Pa"])).tolist()
 
 
 def m_c5_order(runs):
-    # the strongest group's curve leaves the reference earliest (its own onset moved too)
-    r = find(runs, "q5.50", 250.0)
-    weak = find(runs, "q3.00", 250.0)
-    on = weak.s["crushing"]["onset_displacement_m"] - 0.5e-3
-    ref = np.asarray(find(runs, "unbreakable", 250.0).s["curves"]["shear_stress_Pa"])
-    tau = np.where(U > on, ref[np.searchsorted(U, on)] * 0.7, ref)
-    r.s["curves"]["shear_stress_Pa"] = tau.tolist()
-    r.s["crushing"]["onset_displacement_m"] = on
+    # the strongest group's curve leaves the reference before the weakest's
+    for r, weak, ref in zip(each(runs, "q5.50", 250.0), each(runs, "q3.00", 250.0), each(runs, "unbreakable", 250.0)):
+        on = weak.s["crushing"]["onset_displacement_m"] - 0.5e-3
+        tau_ref = np.asarray(ref.s["curves"]["shear_stress_Pa"])
+        r.s["curves"]["shear_stress_Pa"] = np.where(U > on, tau_ref[np.searchsorted(U, on)] * 0.7, tau_ref).tolist()
+        r.s["crushing"]["onset_displacement_m"] = on
 
 
 def m_c5_where(runs):
-    # crushing reported long before the curve separates
-    find(runs, "q4.50", 150.0).s["crushing"]["onset_displacement_m"] = 0.2e-3
+    for r in each(runs, "q4.50", 150.0):
+        r.s["crushing"]["onset_displacement_m"] = 0.2e-3    # crushing long before the separation
 
 
 def m_c6(runs):
-    r = find(runs, "q5.50", 200.0)
-    r.s["peak"]["tau_Pa"] = find(runs, "unbreakable", 200.0).s["peak"]["tau_Pa"] * 1.1
+    for r, u in zip(each(runs, "q5.50", 200.0), each(runs, "unbreakable", 200.0)):
+        r.s["peak"]["ratio"] = u.s["peak"]["ratio"] * 1.1
 
 
 def m_c7(runs):
-    find(runs, "q4.50", 250.0).s["peak"]["displacement_m"] = 15e-3
+    for r in each(runs, "q4.50", 250.0):
+        r.s["peak"]["displacement_m"] = 15e-3
 
 
-def m_c8(runs):
-    find(runs, "q3.75", 300.0).s["crushing"]["onset_displacement_m"] = 5e-3
+def m_c8_onset(runs):
+    for r in each(runs, "q3.75", 300.0):
+        r.s["crushing"]["onset_displacement_m"] = 5e-3
 
 
-def m_c8_tied(runs):
-    # every onset at the first step (particles above their strength when shear starts):
-    # no pair goes against the claim, but no earlier onset at higher stress is seen either
-    for r in runs:
-        if r.breakable:
-            r.s["crushing"]["onset_displacement_m"] = 0.0
+def m_c8_overlap(runs):
+    # q5.50 at 300 kPa follows the unbreakable curve to the end: the overlap grows with stress
+    for r, u in zip(each(runs, "q5.50", 300.0), each(runs, "unbreakable", 300.0)):
+        r.s["curves"]["shear_stress_Pa"] = list(u.s["curves"]["shear_stress_Pa"])
 
 
 def m_c9_linear(runs):
-    find(runs, "unbreakable", 200.0).s["peak"]["tau_Pa"] *= 1.1
+    for r in each(runs, "unbreakable", 200.0):
+        r.s["peak"]["tau_Pa"] *= 1.1
+
+
+def m_c9_down(runs):
+    # the weakest envelope bends UP (the old RMS residual accepted this)
+    for s, f in zip(synth.SIGMAS, (1.6, 1.0, 1.0, 1.6)):
+        for r in each(runs, "q3.00", s):
+            r.s["peak"]["tau_Pa"] *= f
 
 
 def m_c9_order(runs):
-    # the strongest breakable group bends more than the weakest
-    for s, f in zip(synth.SIGMAS, (1.0, 1.25, 1.25, 1.0)):
-        find(runs, "q5.50", s).s["peak"]["tau_Pa"] *= f
+    # the strongest breakable group bends down more than the weakest
+    for s, f in zip(synth.SIGMAS, (0.4, 1.6, 1.6, 0.4)):
+        for r in each(runs, "q5.50", s):
+            r.s["peak"]["tau_Pa"] *= f
 
 
 def m_c10_contract(runs):
-    find(runs, "unbreakable", 150.0).s["height_change"]["final_m"] = 1.5e-3
+    for r in each(runs, "unbreakable", 150.0):
+        r.s["height_change"]["final_m"] = 1.5e-3
 
 
 def m_c10_q0(runs):
-    find(runs, "q5.50", 250.0).s["height_change"]["final_m"] = -12e-3
+    for r in each(runs, "q5.50", 250.0):
+        r.s["height_change"]["final_m"] = -12e-3
+
+
+def m_c10_stress(runs):
+    for r in each(runs, "q3.75", 300.0):
+        r.s["height_change"]["final_m"] = -5e-3
 
 
 def m_c11_similar(runs):
-    find(runs, "q5.50", 300.0).s["height_change"]["final_m"] = -9.5e-3
+    for r in each(runs, "q5.50", 300.0):
+        r.s["height_change"]["final_m"] = -9.5e-3
+
+
+def m_c11_paper(runs):
+    for s in synth.SIGMAS:
+        for r in each(runs, "q5.50", s):
+            r.s["height_change"]["final_m"] = -2.0e-3 - s * 1e-9
 
 
 def m_c11_spread(runs):
     for s in synth.SIGMAS:
-        find(runs, "q3.00", s).s["height_change"]["final_m"] = -8e-3 - s * 1e-8
+        for r in each(runs, "q3.00", s):
+            r.s["height_change"]["final_m"] = -8e-3 - s * 1e-8
 
 
 def m_c12_falls(runs):
-    sn = find(runs, "q3.75", 200.0).s["snapshots"]
-    sn[2]["anisotropy"]["normal"]["xz"]["a"] = 0.35
+    for r in each(runs, "q3.75", 200.0):
+        r.s["snapshots"][2]["anisotropy"]["normal"]["xz"]["a"] = 0.35
 
 
 def m_c12_identical(runs):
-    sn = find(runs, "q4.50", 300.0).s["snapshots"]
-    sn[0]["anisotropy"]["tangential"]["xz"]["f0_N"] *= 1.2
+    for r in each(runs, "q4.50", 300.0):
+        r.s["snapshots"][0]["anisotropy"]["tangential"]["xz"]["f0_N"] *= 1.2
 
 
 def m_c12_crushing(runs):
-    find(runs, "q3.00", 150.0).s["snapshots"][2]["anisotropy"]["normal"]["xz"]["a"] = 0.29
+    for r in each(runs, "q3.00", 150.0):
+        r.s["snapshots"][2]["anisotropy"]["normal"]["xz"]["a"] = 0.29
 
 
 def m_c13(runs):
-    r = find(runs, "q3.00", 250.0)
-    r.s["snapshots"][2]["mean_normal_force_N"] = 3 * find(runs, "unbreakable", 250.0).s["snapshots"][2]["mean_normal_force_N"]
+    for r, u in zip(each(runs, "q3.00", 250.0), each(runs, "unbreakable", 250.0)):
+        r.s["snapshots"][2]["mean_normal_force_originals_N"] = 3 * u.s["snapshots"][2]["mean_normal_force_originals_N"]
 
 
 def m_c14(runs):
-    find(runs, "q5.50", 200.0).s["crush_spatial"]["either"] = 0.3
-    find(runs, "q5.50", 150.0).s["crush_spatial"]["either"] = 0.3
+    for s in (150.0, 200.0):
+        for r in each(runs, "q5.50", s):
+            r.s["crush_spatial"]["either"] = 0.2     # below the uniform 27 %
 
 
 MUTATIONS = [
     ("C1", "grows with displacement", m_c1_displacement), ("C1", "grows with axial stress", m_c1_stress),
-    ("C2", None, m_c2), ("C3", None, m_c3),
+    ("C2", "falls as q0 rises", m_c2), ("C3", "more than 90 % uncrushed", m_c3),
     ("C4", "almost all crushed", m_c4_almost_all), ("C4", "about 20 % crushed twice", m_c4_twice),
     ("C4", "more secondary crushing at higher stress", m_c4_more),
     ("C5", "coincide early", m_c5_early), ("C5", "weaker separate earlier", m_c5_order),
     ("C5", "separate where crushing starts", m_c5_where),
-    ("C6", None, m_c6), ("C7", None, m_c7), ("C8", None, m_c8), ("C8", "onset earlier at higher stress", m_c8_tied),
-    ("C9", "unbreakable linear", m_c9_linear), ("C9", "more nonlinear for smaller q0", m_c9_order),
+    ("C6", "peak falls with q0", m_c6), ("C7", "onset close to peak", m_c7),
+    ("C8", "onset earlier at higher stress", m_c8_onset), ("C8", "overlap shorter at higher stress", m_c8_overlap),
+    ("C9", "unbreakable linear", m_c9_linear), ("C9", "breakable bends down", m_c9_down),
+    ("C9", "more nonlinear for smaller q0", m_c9_order),
     ("C10", "all contract", m_c10_contract), ("C10", "more for smaller q0", m_c10_q0),
-    ("C11", "similar at the strongest", m_c11_similar), ("C11", "spread at the weakest", m_c11_spread),
+    ("C10", "more for larger stress", m_c10_stress),
+    ("C11", "similar at the strongest", m_c11_similar), ("C11", "about 7.2 mm at the strongest", m_c11_paper),
+    ("C11", "spread at the weakest", m_c11_spread),
     ("C12", "anisotropy falls during shear", m_c12_falls), ("C12", "identical at 0 %", m_c12_identical),
     ("C12", "lower with more crushing", m_c12_crushing),
-    ("C13", None, m_c13), ("C14", None, m_c14),
+    ("C13", "forces between originals larger for stronger particles", m_c13),
+    ("C14", "mainly along diagonals and shear plane", m_c14),
 ]
 
 
-@pytest.mark.parametrize("cid,part,mutate", MUTATIONS, ids=[f"{c}-{p or 'all'}" for c, p, _ in MUTATIONS])
-def test_mutation_fails_its_claim(cid, part, mutate):
+@pytest.mark.parametrize("cid,part,mutate", MUTATIONS, ids=[f"{c}-{p}" for c, p, _ in MUTATIONS])
+def test_mutation_fails_its_part(cid, part, mutate):
     runs = world()
     mutate(runs)
     e = verdicts(runs)[cid]
-    assert e["verdict"] == "fail", e["reason"]
-    if part is not None:
-        parts = {p["name"]: p["verdict"] for p in e["parts"]}
-        assert parts[part] == "fail", parts
+    assert parts_of(e)[part] == "fail", e["parts"]
+    assert e["verdict"] == "fail"
+    assert e["seeds_agree"][0] == 0
 
 
-def test_every_claim_has_a_failing_mutation():
-    assert {c for c, _, _ in MUTATIONS} == set(IDS)
+def test_every_part_of_every_claim_has_a_failing_mutation():
+    have = {(c, p) for c, p, _ in MUTATIONS}
+    for cid, e in verdicts(world()).items():
+        for p in e["parts"]:
+            assert (cid, p["name"]) in have, (cid, p["name"])
 
 
-# ------------------------------------------------------------------------- not evaluable
-def test_missing_runs_make_claims_not_evaluable():
-    runs = [r for r in world() if r.group == "unbreakable"]
-    v = verdicts(runs)
-    for cid in ("C1", "C2", "C3", "C4", "C5", "C6", "C7", "C8", "C9", "C11", "C13", "C14"):
-        assert v[cid]["verdict"] == "not evaluable", cid
-    # evaluated on what there is: the measurable part passes, the comparison across q0 cannot
-    parts = {p["name"]: p["verdict"] for p in v["C10"]["parts"]}
-    assert parts == {"all contract": "pass", "more for smaller q0": "not evaluable",
-                     "more for larger stress": "pass"} and v["C10"]["verdict"] == "not evaluable"
+# Trend parts: one reversed seed of three leaves the ensemble trend standing (it may pass, with
+# the disagreement shown); every other part rests on that one value and must not pass.
+TRENDS = {"grows with axial stress", "falls as q0 rises", "weaker separate earlier", "peak falls with q0",
+          "onset earlier at higher stress", "overlap shorter at higher stress", "more nonlinear for smaller q0",
+          "more for smaller q0", "more for larger stress", "lower with more crushing",
+          "forces between originals larger for stronger particles"}
 
 
-def test_missing_group_and_snapshots():
-    runs = [r for r in world() if not (r.group == "q3.00" and r.sigma_kPa == 250.0)]
-    assert verdicts(runs)["C4"]["verdict"] == "not evaluable"
+@pytest.mark.parametrize("cid,part,mutate", MUTATIONS, ids=[f"{c}-{p}" for c, p, _ in MUTATIONS])
+def test_one_seed_of_three_mutated(cid, part, mutate):
+    """A mutation in one seed only: the page says that seed disagrees, and a part resting on
+    the mutated value is not passed as if every seed agreed."""
+    runs = world()
+    mutate([r for r in runs if r.seed == 2])
+    e = verdicts(runs)[cid]
+    assert e["seeds_agree"] == [2, 3]
+    if part not in TRENDS:
+        assert parts_of(e)[part] in ("inconclusive", "fail")
+
+
+# ------------------------------------------------------------------------ thresholds
+def _set_all(runs, group, sigma, key, value):
+    for r in each(runs, group, sigma):
+        r.s["crushing"][key] = value
+
+
+@pytest.mark.parametrize("uncrushed,want", [(0.905, "pass"), (0.90, "inconclusive"), (0.895, "fail")])
+def test_c3_at_its_threshold(uncrushed, want):
+    runs = world()
+    _set_all(runs, "q5.00", 300.0, "crushed_fraction", 1 - uncrushed)
+    assert parts_of(verdicts(runs)["C3"])["more than 90 % uncrushed"] == want
+
+
+@pytest.mark.parametrize("twice,want", [(0.101, "pass"), (0.10, "inconclusive"), (0.099, "fail"),
+                                        (0.299, "pass"), (0.301, "fail")])
+def test_c4_twice_at_the_band_edges(twice, want):
+    runs = world()
+    _set_all(runs, "q3.00", 250.0, "crushed_twice_fraction", twice)
+    _set_all(runs, "q3.00", 300.0, "crushed_twice_fraction", 0.35)
+    assert parts_of(verdicts(runs)["C4"])["about 20 % crushed twice"] == want
+
+
+@pytest.mark.parametrize("gap_mm,want", [(1.76 - 0.15, "pass"), (1.76 - 0.05, "inconclusive"), (1.76 + 0.15, "fail")])
+def test_c7_at_close_fraction_with_the_resolution_margin(gap_mm, want):
     runs = world()
     for r in runs:
-        r.s["snapshots"] = []
-    v = verdicts(runs)
-    assert v["C12"]["verdict"] == v["C13"]["verdict"] == "not evaluable"
+        if r.breakable:
+            r.s["peak"]["displacement_m"] = r.onset - 0.1e-3   # every other run 0.1 mm off
+    for r in each(runs, "q4.50", 250.0):
+        r.s["peak"]["displacement_m"] = r.onset + gap_mm * 1e-3
+    assert parts_of(verdicts(runs)["C7"])["onset close to peak"] == want
+
+
+@pytest.mark.parametrize("a1,want", [(0.3 - 0.021, "pass"), (0.3 - 0.019, "inconclusive"), (0.3 + 0.021, "fail")])
+def test_c12_drop_at_the_anisotropy_resolution(a1, want):
+    runs = world()
+    for r in each(runs, "q3.75", 200.0):
+        r.s["snapshots"][2]["anisotropy"]["normal"]["xz"]["a"] = a1
+    assert parts_of(verdicts(runs)["C12"])["anisotropy falls during shear"] == want
+
+
+def test_c12_skips_near_isotropic_roses():
+    runs = world()
+    for r in each(runs, "q3.75", 200.0):
+        r.s["snapshots"][0]["anisotropy"]["normal"]["xy"]["a"] = 0.01     # below the 0.02 resolution
+        r.s["snapshots"][2]["anisotropy"]["normal"]["xy"]["a"] = 0.015    # "rises": a coin flip
+    e = verdicts(runs)["C12"]
+    assert parts_of(e)["anisotropy falls during shear"] == "pass"
+    assert any("q3.75 200 kPa normal xy" in s for s in e["numbers"]["skipped_near_isotropic"])
+
+
+def _bend(runs, group, seed, curv):
+    """Adds a parabola c·(σ − σ̄)² to one seed's peaks of a group so that its relative
+    curvature (envelope.curvature) becomes curv."""
+    from analysis.claims.envelope import curvature
+    rs = [find(runs, group, s, seed) for s in synth.SIGMAS]
+    k0, m = curvature(rs), np.mean([r.s["peak"]["tau_Pa"] for r in rs])
+    s = np.array(synth.SIGMAS) * 1e3
+    # adding c·(s − s̄)² adds c to the quadratic coefficient and c·v to the mean peak
+    v, R2 = np.mean((s - s.mean()) ** 2), (s.max() - s.min()) ** 2
+    c = m * (curv - k0) / (R2 - curv * v)
+    for r, x in zip(rs, s):
+        r.s["peak"]["tau_Pa"] += c * (x - s.mean()) ** 2
+    assert curvature(rs) == pytest.approx(curv, abs=1e-9)
+
+
+@pytest.mark.parametrize("curv,want", [((0.019,) * 3, "pass"), ((0.021,) * 3, "fail"),
+                                       ((0.01, 0.02, 0.03), "inconclusive"), ((-0.019,) * 3, "pass")])
+def test_c9_unbreakable_linearity_band(curv, want):
+    runs = world()
+    for seed, k in zip((1, 2, 3), curv):
+        _bend(runs, "unbreakable", seed, k)
+    assert parts_of(verdicts(runs)["C9"])["unbreakable linear"] == want
+
+
+# ------------------------------------------------------------------- inconclusive cases
+def test_a_single_seed_is_inconclusive_everywhere_it_compares():
+    v = verdicts(world(seeds=(1,)))
+    assert {e["verdict"] for e in v.values()} <= {"inconclusive", "pass"}
+    assert v["C6"]["verdict"] == "inconclusive" and v["C6"]["seeds_agree"] == [1, 1]
+    # C14 carries its own sampling error (binomial over the events): evaluable on one seed
+    assert v["C14"]["verdict"] == "pass"
+
+
+def test_a_fallback_scatter_from_config_makes_one_seed_decide():
+    cfg = copy.deepcopy(CFG)
+    cfg["ensemble"]["fallback_sd"] = {"peak ratio/trend": 0.01, "peak ratio/pair": 0.01}
+    assert verdicts(world(seeds=(1,)), cfg)["C6"]["verdict"] == "pass"
+
+
+def test_a_small_effect_under_large_scatter_is_inconclusive():
+    rng = np.random.default_rng(7)
+    runs = synth.noise(world(seeds=(1, 2, 3)), rng, scale=1.0)
+    # q5.00 and q5.50 peaks 0.005 apart under 0.01 of scatter: cannot be ordered
+    for r in runs:
+        if r.group == "q5.50":
+            r.s["peak"]["ratio"] = find(runs, "q5.00", r.sigma_kPa, r.seed).s["peak"]["ratio"] + 0.005 \
+                + rng.normal(0, 0.01)
+    e = verdicts(runs)["C6"]
+    assert e["verdict"] in ("inconclusive", "pass")
+    comps = [c for p in e["parts"] for c in p["comparisons"] if "q5.00 → q5.50" in c["label"]]
+    assert comps and all(c["verdict"] != "fail" for c in comps)
+
+
+# ------------------------------------------------------------------------ noise cases
+REPS = 40
+
+
+def test_noise_does_not_flip_a_passing_world_to_fail():
+    """Noise at the configured scatter (synthetic_runs.NOISE) on 3 seeds: the world's trends
+    are 2-20 scatters wide, so no claim that reads those numbers may fail."""
+    base = world(seeds=(1, 2, 3))
+    fails = {cid: 0 for cid in ("C3", "C4", "C6", "C7", "C8", "C10", "C11")}
+    for rep in range(REPS):
+        v = verdicts(synth.noise(base, np.random.default_rng(1000 + rep)))
+        for cid in fails:
+            fails[cid] += v[cid]["verdict"] == "fail"
+    assert fails == {cid: 0 for cid in fails}
+
+
+def test_noise_does_not_make_a_null_world_pass():
+    """A null world: every group has the same peak (C6) and the same final height (C10's q0
+    part). Noise at the configured scatter, 3 seeds, REPS repetitions: the stated false-pass
+    rate of a part is at most 1/REPS (measured 0/40 with these seeds)."""
+    base = world(seeds=(1, 2, 3))
+    for r in base:
+        r.s["peak"]["ratio"] = 0.7
+        r.s["height_change"]["final_m"] = -7e-3
+    passes = {"C6": 0, "C10": 0}
+    for rep in range(REPS):
+        v = verdicts(synth.noise(base, np.random.default_rng(2000 + rep)))
+        passes["C6"] += parts_of(v["C6"])["peak falls with q0"] == "pass"
+        passes["C10"] += parts_of(v["C10"])["more for smaller q0"] == "pass"
+    assert passes["C6"] <= 1 and passes["C10"] <= 1
+
+
+def test_false_pass_rate_of_one_comparison_is_alpha():
+    """The algebra alone: a null statistic with unit scatter, 3 seeds, pooled over 4
+    comparisons (8 degrees of freedom); over 2000 draws the pass rate is α = 2.5 % ± 1 %."""
+    rng = np.random.default_rng(5)
+    passes = 0
+    for _ in range(500):
+        cs = [Comparison(f"c{i}", "q", {s: float(rng.normal()) for s in (1, 2, 3)}) for i in range(4)]
+        judge(cs, CFG)
+        passes += sum(c.verdict == "pass" for c in cs)
+    assert 0.015 <= passes / 2000 <= 0.035
+
+
+# ------------------------------------------------------------------------ seed mixing
+def test_seed_mixing_the_old_construction_got_wrong():
+    """Seed 2's specimen is weaker by 0.3 in peak τ/σ for EVERY group: within each seed the
+    peak rises with q0 (C6 holds). The old checker swapped seed-2 runs (here: unbreakable)
+    into the main seed's set, comparing seed-2 unbreakable with seed-1 breakable groups, and
+    failed C6; pairing within a seed passes it."""
+    runs = world(seeds=(1, 2))
+    for r in runs:
+        if r.seed == 2:
+            r.s["peak"]["ratio"] -= 0.3
+    assert verdicts(runs)["C6"]["verdict"] == "pass"
+    # what the old variant "seed 2" was: seed 1's breakable runs with seed 2's unbreakable one
+    mixed = [r for r in runs if r.seed == 1 and r.group != "unbreakable"] + \
+            [_reseed(r, 1) for r in runs if r.seed == 2 and r.group == "unbreakable"]
+    assert parts_of(verdicts(mixed)["C6"])["peak falls with q0"] != "pass"
+
+
+def _reseed(r, seed):
+    x = copy.deepcopy(r)
+    x.seed = seed
+    return x
+
+
+def test_seed_runs_of_a_subset_are_paired_only_where_their_seed_has_both():
+    runs = world(seeds=(1,))
+    extra = [_reseed(r, 2) for r in runs if r.group in ("unbreakable", "q3.00") and r.sigma_kPa == 150.0]
+    for r in extra:
+        r.kind, r.name = "seed", f"seed2_{r.group}_s150"
+    e = verdicts(runs + extra)["C6"]
+    trend150 = next(c for p in e["parts"] for c in p["comparisons"] if c["label"].startswith("150 kPa: trend"))
+    assert list(trend150["values"]) == ["1"] or list(trend150["values"]) == [1]   # seed 2 lacks the middle groups
+    pair = next(c for p in e["parts"] for c in p["comparisons"] if c["label"] == "150 kPa: q5.50 → unbreakable")
+    assert sorted(pair["values"]) == [1]
+
+
+# -------------------------------------------------------------------------- gating
+def _gate(runs, group, sigma, **over):
+    for r in each(runs, group, sigma):
+        for k, v in over.items():
+            r.s[k] = v
+
+
+@pytest.mark.parametrize("over,why", [
+    ({"inertial_number": {"median": 1e-2}}, "inertial number"),
+    ({"servo": {"mean_abs_deviation": 0.505}}, "servo"),
+    ({"engine_balances": {"damping_work_fraction": 0.12}}, "damping"),
+    ({"servo": None}, "missing record: servo"),
+])
+def test_a_gated_run_cannot_pass(over, why):
+    runs = world()
+    _gate(runs, "q5.50", 250.0, **over)
+    rep = check(runs, CFG)
+    gated = rep["run_checks"]["gated"]
+    assert {r.name for r in each(runs, "q5.50", 250.0)} == set(gated) and all(why in w for w in gated.values())
+    v = {e["id"]: e for e in rep["claims"]}
+    assert v["C3"]["verdict"] == "not evaluable" and v["C3"]["label"] == "not evaluable: run checks"
+    assert "without the gate: pass" in v["C3"]["reason"]
+    assert v["C1"]["verdict"] == "not evaluable"        # C1 reads every breakable run
+    md = claims.render_md(rep, "synthetic", "abc")
+    assert "not evaluable: run checks" in md and "Run checks:" in md
+
+
+def test_first_step_crushes_gate_and_a_failure_stays_a_failure():
+    runs = world()
+    for r in each(runs, "q3.00", 300.0):
+        r.s["crushing"]["first_step_events"] = 200     # 5.6 % of the originals
+    m_c3(runs)                                         # C3 fails on runs that pass the checks
+    rep = check(runs, CFG)
+    assert all("first step" in w for w in rep["run_checks"]["gated"].values())
+    v = {e["id"]: e for e in rep["claims"]}
+    assert v["C3"]["verdict"] == "fail" and v["C2"]["verdict"] == "not evaluable"
+
+
+# ----------------------------------------------------------------------- C13 measure
+def test_c13_reads_the_originals_force_not_the_diluted_mean():
+    runs = world()
+    # fragments add weak contacts: the mean over all contacts falls with crushing in every
+    # group, while the force between originals still rises with q0
+    for r in runs:
+        for sn in r.s["snapshots"]:
+            sn["mean_normal_force_N"] = 1.0 / (1 + r.s["crushing"]["crushed_fraction"])
+    assert verdicts(runs)["C13"]["verdict"] == "pass"
+
+
+# ---------------------------------------------------------------- not evaluable, report
+def test_missing_runs_make_claims_not_evaluable():
+    v = verdicts([r for r in world() if r.group == "unbreakable"])
+    for cid in ("C1", "C2", "C3", "C4", "C5", "C6", "C7", "C8", "C9", "C11", "C13", "C14"):
+        assert v[cid]["verdict"] == "not evaluable", cid
+    assert parts_of(v["C10"]) == {"all contract": "pass", "more for smaller q0": "not evaluable",
+                                  "more for larger stress": "pass"}
+
+
+def test_c4_second_crushing_not_evaluable_when_children_cannot_crush():
+    runs = world()
+    for r in runs:
+        r.s["crushing"]["children_can_crush"] = False
+    e = verdicts(runs)["C4"]
+    assert parts_of(e) == {"almost all crushed": "pass", "about 20 % crushed twice": "not evaluable",
+                           "more secondary crushing at higher stress": "not evaluable"}
+    m_c4_almost_all(runs)
+    assert verdicts(runs)["C4"]["verdict"] == "fail"
 
 
 def test_c14_too_few_events_not_evaluable():
     runs = world()
     for s in (150.0, 200.0):
-        find(runs, "q5.50", s).s["crush_spatial"]["events"] = 5
-    e = verdicts(runs)["C14"]
-    assert e["verdict"] == "not evaluable" and "10 crush events" in e["reason"]
+        for r in each(runs, "q5.50", s):
+            r.s["crush_spatial"]["events"] = 3
+    assert verdicts(runs)["C14"]["verdict"] == "not evaluable"
 
 
-def test_c4_without_300_is_partly_not_evaluable_but_fails_on_a_measured_part():
-    runs = [r for r in world() if not (r.group == "q3.00" and r.sigma_kPa == 300.0)]
-    assert verdicts(runs)["C4"]["verdict"] == "not evaluable"
-    m_c4_twice(runs)
-    assert verdicts(runs)["C4"]["verdict"] == "fail"
-
-
-def test_c4_second_crushing_not_evaluable_when_children_cannot_crush():
-    # a profile whose d_lim is above the children's size (config/profiles/default.yaml)
-    runs = world()
-    for r in runs:
-        r.s["crushing"]["children_can_crush"] = False
-    e = verdicts(runs)["C4"]
-    parts = {p["name"]: p["verdict"] for p in e["parts"]}
-    assert parts == {"almost all crushed": "pass", "about 20 % crushed twice": "not evaluable",
-                     "more secondary crushing at higher stress": "not evaluable"}
-    assert e["verdict"] == "not evaluable"
-    # the part that can be measured still fails the claim when it fails
-    m_c4_almost_all(runs)
-    assert verdicts(runs)["C4"]["verdict"] == "fail"
-
-
-# ------------------------------------------------------------------------------ seeds
-def test_seed_scatter_reports_spread_and_flip():
-    runs = world()
-    base = find(runs, "q5.00", 300.0)
-    s2, s3 = synth.with_seed(base, 2), synth.with_seed(base, 3)
-    s2.s["crushing"]["crushed_fraction"] = 0.05
-    s3.s["crushing"]["crushed_fraction"] = 0.2      # C3 fails with this seed
-    rep = check(runs + [s2, s3], CFG)
-    assert rep["variants"] == ["main", "seed 2", "seed 3"]
-    c3 = next(e for e in rep["claims"] if e["id"] == "C3")
-    assert c3["verdict"] == "pass"
-    sc = c3["seed_scatter"]
-    assert sc["verdicts"] == {"main": "pass", "seed 2": "pass", "seed 3": "fail"} and sc["flips"]
-    spread = sc["spread"]["uncrushed_fraction/q5.00_s300"]
-    assert spread["min"] == pytest.approx(0.8) and spread["max"] == pytest.approx(0.95)
-    c2 = next(e for e in rep["claims"] if e["id"] == "C2")
-    assert not c2["seed_scatter"]["flips"]
-
-
-# ---------------------------------------------------------------------- tension, orders
-def test_tension_numbers():
-    rep = check(world(), CFG)
-    t = next(x for x in rep["tension"] if x["group"] == "q5.00" and x["sigma_kPa"] == 250.0)
+def test_tension_numbers_are_ensemble_means():
+    t = next(x for x in check(world(), CFG)["tension"] if x["group"] == "q5.00" and x["sigma_kPa"] == 250.0)
     k = (3.0 / 5.0) ** 3.3
-    assert t["k"] == pytest.approx(k)
-    assert t["linear_bound"] == pytest.approx(k * 0.93)
-    assert t["jensen_bound"] == pytest.approx(1 - 0.07 ** k)
-    assert t["measured"] == pytest.approx(0.93 * 0.08) and t["below_bound"]
+    assert t["k"] == pytest.approx(k) and t["jensen_bound"] == pytest.approx(1 - 0.07 ** k)
+    assert t["measured"] == pytest.approx(0.93 * 0.08) and t["below_bound"] and t["seeds"] == 3
 
 
-def test_runs_whose_servo_lost_the_stress_are_listed_and_their_verdicts_marked():
-    runs = world()
-    bad = find(runs, "q5.50", 250.0)
-    bad.s["servo"] = {"mean_abs_deviation": 0.505}           # the alpha = 0.1 breakable run
-    find(runs, "q5.50", 200.0).s["servo"] = {"mean_abs_deviation": 0.014}   # a normal run
-    rep = check(runs, CFG)
-    assert set(rep["run_checks"]["failed"]) == {bad.name}
-    by_id = {e["id"]: e for e in rep["claims"]}
-    assert by_id["C3"]["runs_failing_checks"] == [bad.name]  # C3 reads every q5.50 run
-    assert all(e["runs_failing_checks"] in ([], [bad.name]) for e in rep["claims"])
-    before = verdicts(world())
-    assert {k: e["verdict"] for k, e in by_id.items()} == {k: e["verdict"] for k, e in before.items()}
-    md = claims.render_md(rep, "synthetic", "abc")
-    assert "Runs that failed the run checks" in md and "50.5%" in md and "†" in md
-
-
-def test_order_violations_pairs_and_tolerances():
-    items = [(1, 10.0, "a"), (2, 9.9, "b"), (3, 12.0, "c")]
-    assert order_violations(items, True, 0, 0.02) == []          # 1 % dip tolerated
-    assert len(order_violations(items, True, 0, 0.0)) == 1
-    assert len(order_violations(items, False, 0, 0.0)) == 2      # a→c and b→c rise
-    assert order_violations([(1, 1.0, "a"), (2, None, "b")], True) == []   # None = +inf
-    assert len(order_violations([(1, 1.0, "a"), (2, None, "b")], False)) == 1
-    # a claimed trend must be seen: values tied within the tolerance are a violation
-    tied = [(1, 10.0, "a"), (2, 10.1, "b"), (3, 10.0, "c")]
-    assert order_violations(tied, True, 0, 0.02)[0].startswith("no trend")
-    assert order_violations(tied, False, 0, 0.02)[0].startswith("no trend")
-    assert order_violations([(1, None, "a"), (2, None, "b")], True) == []   # nothing comparable
-
-
-# -------------------------------------------------------------------------------- CLI
 def _write_profile(tmp_path, runs, with_claims=True):
     entries = []
     for r in runs:
@@ -330,30 +548,32 @@ def _write_profile(tmp_path, runs, with_claims=True):
     return mp
 
 
-def test_cli_writes_json_and_md(tmp_path):
+def test_cli_writes_one_row_per_claim_with_both_numbers(tmp_path):
     runs = world()
     m_c3(runs)
     mp = _write_profile(tmp_path, runs)
     assert claims.main(["--manifest", str(mp), "--out-dir", str(tmp_path / "out")]) == 0
     rep = json.loads((tmp_path / "out" / "claims.json").read_text())
-    assert rep["counts"] == {"pass": 13, "fail": 1, "not evaluable": 0}
+    assert rep["counts"] == {"pass": 13, "fail": 1, "inconclusive": 0, "not evaluable": 0}
     md = (tmp_path / "out" / "claims.md").read_text()
-    assert "| C3: q0 > 4.5 MPa" in md and "**fail**" in md
-    assert "C3/C4 tension" in md and "1 − (1 − F_3.0)^k" in md and "| 250 | q5.00 | 93.0% |" in md
+    rows = [l for l in md.splitlines() if l.startswith("| C")]
+    assert len(rows) == 14
+    c3 = next(l for l in rows if l.startswith("| C3:"))
+    assert "**fail**" in c3 and "> 90 % uncrushed" in c3 and "15.0%" not in c3 and "0/3" in c3
+    assert "figures/fig09_size_classes.png" in c3
+    assert "Protocol:" in md and "stiffness scale 1" in md and "C3/C4 tension" in md
     assert not list((tmp_path / "out").glob(".*tmp*"))
 
 
 def test_cli_falls_back_to_config_file_and_reports_missing_summary(tmp_path, capsys):
-    runs = world(groups={"unbreakable": None, "q3.00": 3.0})
-    mp = _write_profile(tmp_path, runs, with_claims=False)
+    mp = _write_profile(tmp_path, world(groups={"unbreakable": None, "q3.00": 3.0}), with_claims=False)
     man = json.loads(mp.read_text())
     man["runs"].append({"name": "q5.50_s150", "kind": "main", "group": "q5.50", "q0_MPa": 5.5,
                         "sigma_kPa": 150, "seed": 1, "result": "x", "summary": str(tmp_path / "none.json")})
     mp.write_text(json.dumps(man))
     assert claims.main(["--manifest", str(mp), "--out-dir", str(tmp_path / "o")]) == 0
     rep = json.loads((tmp_path / "o" / "claims.json").read_text())
-    assert rep["config"]["C3"]["uncrushed_min"] == 0.9
-    assert any("q5.50_s150" in p for p in rep["problems"])
+    assert rep["config"]["C3"]["uncrushed_min"] == 0.9 and any("q5.50_s150" in p for p in rep["problems"])
     assert "q5.50_s150" in capsys.readouterr().err
 
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from analysis import metrics as m
+from analysis import metrics
 
 U = np.linspace(0, 17.6e-3, 353)   # [m], 0.05 mm rows
 
@@ -230,3 +231,26 @@ def test_porosity_profile_of_a_lattice_and_of_a_stratified_stack():
     assert p3["interior_range"] == pytest.approx(loose - (1 - math.pi / 6), abs=1e-12)
     with pytest.raises(ValueError, match="margin"):
         m.porosity_profile(x, r, box_width=20e-3, layer=10e-3, margin=10e-3)
+
+
+def test_collective_onset_leaves_out_first_step_and_children():
+    # 300 originals, 1 % -> 3 originals; the first-step crushes and a child's crush do not count
+    u = np.array([0.0, 0.0, 1e-3, 2e-3, 2.5e-3, 3e-3, 4e-3])
+    gen = np.array([0, 0, 0, 1, 0, 0, 0])
+    step = np.array([1, 1, 50, 60, 70, 80, 90])
+    assert metrics.onset_count(300, 0.01) == 3 and metrics.onset_count(260, 0.01) == 3
+    assert metrics.onset_count(3611, 0.01) == 37 and metrics.onset_count(50, 0.01) == 1
+    assert metrics.collective_onset(u, gen, step, 1, 300, 0.01) == pytest.approx(3e-3)
+    assert metrics.collective_onset(u, gen, step, 1, 100, 0.01) == pytest.approx(1e-3)
+    assert metrics.collective_onset(u, gen, step, 1, 1000, 0.01) is None   # 10 needed, 4 came
+    # the first event, context only: at the first step
+    assert metrics.crushing_onset(u) == 0.0
+
+
+def test_weakest_strength_ratio_is_the_weibull_quantile():
+    # the weakest of 3,611 originals (5 mm, d0 = 3 mm, m = 3.3): about 5 % of q0; 1 %: 16 %
+    assert metrics.weakest_strength_ratio(1 / 3611, 3.3, 5e-3, 3e-3) == pytest.approx(0.0525, abs=5e-4)
+    assert metrics.weakest_strength_ratio(0.01, 3.3, 5e-3, 3e-3) == pytest.approx(0.156, abs=5e-4)
+    # survival at that strength is 1 − fraction
+    q = metrics.weakest_strength_ratio(0.05, 3.3, 5e-3, 3e-3)
+    assert math.exp(-(5 / 3) ** 3 * q ** 3.3) == pytest.approx(0.95)

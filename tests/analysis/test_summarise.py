@@ -99,6 +99,11 @@ def test_summary_numbers(tmp_path):
     cr = s["crushing"]
     assert cr["events"] == 3 and cr["events_by_generation"] == [2, 1, 0, 0]
     assert cr["onset_displacement_m"] == pytest.approx(2e-3)
+    # the collective onset: 1 % of 8 originals = 1 original (the child's crush does not
+    # count); the first event is context
+    assert cr["onset_fraction"] == 0.01 and cr["onset_originals"] == 1
+    assert cr["first_event_displacement_m"] == pytest.approx(2e-3) and cr["first_step_events"] == 0
+    assert s["stiffness_scale"] == 1.0 and s["inertial_number"]["median"] is not None
     assert cr["crushed_fraction"] == pytest.approx(2 / 8) and cr["crushed_twice_fraction"] == pytest.approx(1 / 8)
     assert cr["growth_work_J"] == pytest.approx(6e-6)
     assert s["generation_counts"] == [6, 7, 4, 0, 0] and s["size_classes"]["counts"] == [6, 7, 4, 0, 0]

@@ -116,3 +116,33 @@ def test_duplicate_names_rejected():
     cfg["main"]["axial_stresses_kPa"] = [150, 150.0]
     with pytest.raises(ValueError):
         Plan(cfg)
+
+
+def test_main_seeds_build_one_matrix_per_seed_each_from_its_own_specimens():
+    cfg = copy.deepcopy(load())
+    cfg["main"]["seeds"] = [1, 2, 3]
+    plan = Plan(cfg)
+    main = [e for e in plan.runs if e["kind"] == "main"]
+    ens = [e for e in plan.runs if e["kind"] == "ensemble"]
+    assert len(main) == 24 and len(ens) == 48 and {e["seed"] for e in main} == {1}
+    for e in main + ens:
+        # every group at one stress of one seed shears that seed's specimen at that stress
+        want = f"s{e['sigma_kPa']:g}" + ("" if e["seed"] == 1 else f"_seed{e['seed']}")
+        assert e["state"] == want and plan.states[want]["seed"] == e["seed"]
+        assert e["config"]["seed"] == e["seed"]
+    assert next(e for e in ens if e["name"] == "q3.00_s150_seed2")["state"] == "s150_seed2"
+    # the seed-scatter runs are now the same simulations as the ensemble's: aliases, not reruns
+    seeds = [e for e in plan.runs if e["kind"] == "seed"]
+    assert seeds and all(e["alias_of"] for e in seeds)
+    assert next(e for e in seeds if e["name"] == "seed3_q3.00_s300")["alias_of"] == "q3.00_s300_seed3"
+
+
+def test_main_seeds_default_to_seed_and_smoke_runs_two():
+    assert Plan(load()).main_seeds() == [1]
+    cfg = copy.deepcopy(load())
+    del cfg["main"]["seeds"]
+    assert Plan(cfg).main_seeds() == [1]
+    smoke = Plan(load("smoke"))
+    assert smoke.main_seeds() == [1, 2]
+    assert len([e for e in smoke.runs if e["kind"] == "ensemble"]) == 24
+    assert Plan(load("default")).main_seeds() == [1]

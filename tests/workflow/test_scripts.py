@@ -1,5 +1,6 @@
 """The workflow's own scripts: run-config writer, parameters table, index page."""
 import json
+import os
 from pathlib import Path
 
 import yaml
@@ -77,3 +78,26 @@ def test_index_counts_one_verdict_per_claim_not_its_parts(tmp_path):
         {"id": "C3", "verdict": "not evaluable", "parts": []}]}))
     assert make_index.verdict_counts(str(p)) == {"fail": 1, "pass": 1, "not evaluable": 1}
     assert make_index.verdict_counts(str(tmp_path / "missing.json")) == {}
+
+
+def test_index_verdict_grid_one_row_per_claim_with_thumbnails(tmp_path):
+    fig = tmp_path / "figures"
+    fig.mkdir()
+    (fig / "fig09_size_classes.png").write_bytes(b"\x89PNG")
+    p = tmp_path / "claims.json"
+    p.write_text(json.dumps({"protocol": {"shear_velocity_mm_s": [1000, 1000], "stiffness_scale": [1, 1],
+                                          "inertial_number_median": [0.01, 0.02], "seeds": [1, 2]},
+                             "claims": [
+        {"id": "C3", "claim": "q0 > 4.5 MPa", "verdict": "inconclusive", "label": "inconclusive",
+         "ours": "uncrushed 97.0%", "paper": "> 90 % uncrushed", "seeds_agree": [2, 2],
+         "figures": ["fig09_size_classes"]},
+        {"id": "C6", "claim": "peak", "verdict": "not evaluable", "label": "not evaluable: run checks",
+         "ours": "", "paper": "lower", "seeds_agree": [1, 2], "figures": ["fig10_shear_stress"]}]}))
+    rel = lambda x: os.path.relpath(x, tmp_path)
+    h = make_index.verdict_grid(str(p), str(fig), rel)
+    assert h.count("<tr class=") == 2
+    assert '<tr class="inc">' in h and "uncrushed 97.0%" in h and "&gt; 90 % uncrushed" in h and "2/2" in h
+    assert '<img src="figures/fig09_size_classes.png"' in h and 'href="#fig10_shear_stress"' in h
+    assert "not evaluable: run checks" in h and '<tr class="ne">' in h
+    line = make_index.protocol_line(str(p))
+    assert "1000 mm/s" in line and "0.01–0.02" in line and "stiffness scale 1" in line and "seeds 1, 2" in line

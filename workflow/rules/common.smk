@@ -50,3 +50,8 @@ def figure_extra_inputs(name):
 
 def figure_extra_args(wildcards, input):
     return f"--fragments {input.fragments}" if "fragments" in input.keys() else ""
+
+
+def claims_modules():
+    """The claims package and the modules it reads (an edit reruns the claims)."""
+    return sorted(glob.glob("analysis/claims/*.py")) + ["analysis/config.py", "analysis/metrics.py"]

@@ -4,7 +4,7 @@
 rule claims:
     input:
         manifest=f"{P}/manifest.json",
-        module="analysis/claims.py",
+        modules=claims_modules(),
     output:
         json=f"{P}/claims.json",
         md=f"{P}/claims.md",

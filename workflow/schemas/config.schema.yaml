@@ -72,6 +72,14 @@ properties:
         uniqueItems: true
         items: {$ref: "#/definitions/group"}
       axial_stresses_kPa: {$ref: "#/definitions/stresses"}
+      seeds:
+        description: >-
+          specimen seeds of the main matrix (default [seed]); every seed shears every group at
+          one stress from its own specimen, and the claims compare within a seed before pooling
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
       run: {$ref: "#/definitions/engine_run"}
   crushing:
     description: crushing keys shared by the breakable groups (docs/pipeline.md); q0_MPa comes from the group name
@@ -155,7 +163,7 @@ properties:
       kinds:
         type: array
         uniqueItems: true
-        items: {enum: [main, validation, rate, seed, scaling]}
+        items: {enum: [main, ensemble, validation, rate, seed, scaling]}
       runs:
         description: run names to export instead of every run of `kinds`
         type: array

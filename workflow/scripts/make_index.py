@@ -30,8 +30,10 @@ td,th{border:1px solid #bbb;padding:.25em .5em;vertical-align:top;text-align:lef
 th{background:#f0f0f0}code{background:#f4f4f4;padding:0 .2em}
 figure{margin:1.5em 0;padding:1em;border:1px solid #ddd}figure img{max-width:100%}
 .meta td:first-child{font-weight:bold}.missing{color:#a00}
-.pass{background:#e3f4e3}.fail{background:#f8e0e0}.ne{background:#f2f2f2}
+.pass{background:#e3f4e3}.fail{background:#f8e0e0}.ne{background:#f2f2f2}.inc{background:#fbf3d5}
 nav a{margin-right:.8em}
+table.grid td{vertical-align:middle}table.grid img{height:64px;margin:0 2px;border:1px solid #ccc}
+table.grid .v{font-weight:bold;white-space:nowrap}.proto{background:#f7f7fb;padding:.5em;border:1px solid #dde}
 """
 
 # ---------------------------------------------------------------- a small Markdown renderer
@@ -133,21 +135,71 @@ def markdown(text: str, verdict_classes: bool = False) -> str:
 
 
 def _verdict_class(row: list[str]) -> str:
-    words = " ".join(row).lower()
-    if re.search(r"\bnot evaluable\b", words):
-        return ' class="ne"'
-    if re.search(r"\bfail\b", words):
-        return ' class="fail"'
-    if re.search(r"\bpass\b", words):
-        return ' class="pass"'
+    words = " ".join(row[:2]).lower()
+    for pattern, cls in ((r"\bnot evaluable\b", "ne"), (r"\binconclusive\b", "inc"), (r"\bfail\b", "fail"),
+                         (r"\bpass\b", "pass")):
+        if re.search(pattern, words):
+            return f' class="{cls}"'
     return ""
+
+
+VERDICT_CLASS = {"pass": "pass", "fail": "fail", "inconclusive": "inc", "not evaluable": "ne"}
+
+
+def verdict_grid(claims_json: str | None, figures_dir: str, rel) -> str:
+    """One row per claim from claims.json: verdict, our number beside the paper's, how many
+    seeds agree, and thumbnails of the figures that decide it (linked to the figure below)."""
+    try:
+        with open(claims_json or "", encoding="utf-8") as f:
+            data = json.load(f)
+    except (OSError, ValueError):
+        return '<p class="missing">claims.json is missing.</p>'
+    h = ['<table class="grid"><tr><th>claim</th><th>verdict</th><th>ours</th><th>paper</th>'
+         '<th>seeds agree</th><th>figures</th></tr>']
+    for e in data.get("claims", []):
+        thumbs = []
+        for name in e.get("figures", []):
+            png = os.path.join(figures_dir, f"{name}.png")
+            if os.path.exists(png):
+                thumbs.append(f'<a href="#{html.escape(name)}"><img src="{rel(png)}" alt="{html.escape(name)}" '
+                              f'title="{html.escape(name)}"></a>')
+            else:
+                thumbs.append(f'<a href="#{html.escape(name)}">{html.escape(name)}</a>')
+        a, n = (e.get("seeds_agree") or [0, 0])[:2]
+        cls = VERDICT_CLASS.get(e.get("verdict"), "")
+        h.append(f'<tr class="{cls}"><td><b>{html.escape(e["id"])}</b> {html.escape(e.get("claim", ""))}</td>'
+                 f'<td class="v">{html.escape(e.get("label", e.get("verdict", "")))}</td>'
+                 f'<td>{html.escape(e.get("ours") or "–")}</td><td>{html.escape(e.get("paper", ""))}</td>'
+                 f'<td>{a}/{n}</td><td>{"".join(thumbs)}</td></tr>')
+    return "\n".join(h) + "</table>"
+
+
+def protocol_line(claims_json: str | None) -> str:
+    """The protocol the verdicts rest on (claims.json `protocol`)."""
+    try:
+        with open(claims_json or "", encoding="utf-8") as f:
+            pr = json.load(f).get("protocol") or {}
+    except (OSError, ValueError):
+        return ""
+
+    def rng(x, fmt="{:g}"):
+        if not x:
+            return "–"
+        return fmt.format(x[0]) if x[0] == x[1] else f"{fmt.format(x[0])}–{fmt.format(x[1])}"
+    growth = rng(pr.get("growth_steps"), "{:.0f}") + " steps"
+    if pr.get("growth_duration_s"):
+        growth += f" ({rng([v * 1e3 for v in pr['growth_duration_s']], '{:.3g}')} ms)"
+    return (f'<p class="proto"><b>Protocol:</b> shear velocity {rng(pr.get("shear_velocity_mm_s"))} mm/s, '
+            f'inertial number (median) {rng(pr.get("inertial_number_median"), "{:.2g}")}, stiffness scale '
+            f'{rng(pr.get("stiffness_scale"))}, growth {html.escape(growth)}, seeds '
+            f'{", ".join(map(str, pr.get("seeds", []))) or "–"}.</p>')
 
 
 # ---------------------------------------------------------------- the page
 
 
 def verdict_counts(claims_json: str) -> dict[str, int]:
-    """Verdicts of the claims in claims.json (analysis/claims.py): one per claim, not the
+    """Verdicts of the claims in claims.json (analysis/claims/): one per claim, not the
     verdicts of their parts (counting every 'verdict' string had the page say 12 pass where
     claims.md said 3)."""
     try:
@@ -236,14 +288,18 @@ def main(argv=None) -> int:
     ]
 
     h.append('<h2 id="claims">Claims (SPEC §4)</h2>')
+    h.append(protocol_line(a.claims_json))
     counts = verdict_counts(a.claims_json) if a.claims_json else {}
     if counts:
         h.append("<p>Verdicts: " + ", ".join(f"{html.escape(k)} {v}" for k, v in sorted(counts.items())) + ".</p>")
+    h.append(verdict_grid(a.claims_json, a.figures_dir, rel))
     md = read(a.claims_md)
     if md is None:
         h.append('<p class="missing">claims.md is missing.</p>')
     else:
-        h.append(markdown(md, verdict_classes=True))
+        # the grid above is the summary; claims.md's own table and details follow, folded
+        h.append("<details><summary>claims.md: definitions, every part and comparison</summary>"
+                 + markdown(md, verdict_classes=True) + "</details>")
     if a.claims_json:
         h.append(f'<p>Machine-readable: <a href="{rel(a.claims_json)}">claims.json</a>.</p>')
 

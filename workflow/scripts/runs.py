@@ -7,9 +7,10 @@ by make_run_config.py / make_manifest.py, and tested without Snakemake
 
 Names (docs/workflow.md):
   states   s{sigma}                 main specimen at one axial stress (main seed)
-           s{sigma}_seed{n}         another specimen (seed scatter)
+           s{sigma}_seed{n}         another seed's specimen (main.seeds, seed scatter)
            validation_s{sigma}      validation box
-  runs     {group}_s{sigma}                     kind main
+  runs     {group}_s{sigma}                     kind main (the main seed)
+           {group}_s{sigma}_seed{n}             kind ensemble (the main matrix of seed n of main.seeds)
            validation_s{sigma}                  kind validation
            rate_{group}_s{sigma}_x{factor}      kind rate (factor 1 = the main run, if any)
            scaling_{group}_s{sigma}_off         kind scaling (on = the main run, if any)
@@ -125,15 +126,25 @@ class Plan:
         entry["summary"] = self.summary_path(run)
         self.runs.append(entry)
 
+    def main_seeds(self) -> list[int]:
+        """Seeds of the main matrix: main.seeds, else [seed]. The main seed (kind main) is
+        `seed` if listed, else the first; each seed shears every group at one stress from its
+        own specimen, so that the claims compare groups within a seed (analysis/claims)."""
+        return [int(n) for n in self.config["main"].get("seeds") or [self.config["seed"]]]
+
     def _build(self) -> None:
         c = self.config
         seed = int(c["seed"])
+        seeds = self.main_seeds()
+        primary = seed if seed in seeds else seeds[0]
         main = {}
-        for sigma in c["main"]["axial_stresses_kPa"]:
-            for group in c["main"]["groups"]:
-                e = self._shear_entry(f"{group}_s{_stress(sigma)}", "main", group, sigma, seed)
-                main[(group, sigma, seed)] = e
-                self._add(e)
+        for n in [primary] + [n for n in seeds if n != primary]:
+            for sigma in c["main"]["axial_stresses_kPa"]:
+                for group in c["main"]["groups"]:
+                    name = f"{group}_s{_stress(sigma)}" + ("" if n == primary else f"_seed{n}")
+                    e = self._shear_entry(name, "main" if n == primary else "ensemble", group, sigma, n)
+                    main[(group, sigma, n)] = e
+                    self._add(e)
 
         def alias(group, sigma, s, e):
             """The main run's name if e is the same simulation, else None."""

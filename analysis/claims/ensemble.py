@@ -1,0 +1,157 @@
+"""The ensemble of runs keyed by (group, axial stress, seed), and the comparisons built on it.
+
+Every comparison pairs runs WITHIN a seed (one seed's groups at one stress share that seed's
+specimen) and then pools the per-seed statistics across seeds (verdict.judge). A seed that
+lacks one of the runs a comparison needs is left out of that comparison, never filled in
+from another seed's specimen.
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+
+from analysis.claims.runs import RunData, run_gates
+from analysis.claims.verdict import Comparison, NotEvaluable, Part, Verdict, verdict_of
+
+
+class Ensemble:
+    def __init__(self, runs: list[RunData], cfg: dict):
+        self.runs = {(r.group, r.sigma_kPa, r.seed): r for r in runs}
+        self.cfg = cfg
+        self.gates = {r.name: "; ".join(g) for r in runs if (g := run_gates(r, cfg))}
+
+    def __bool__(self) -> bool:
+        return bool(self.runs)
+
+    def seeds(self) -> list[int]:
+        return sorted({k[2] for k in self.runs})
+
+    def sigmas(self) -> list[float]:
+        return sorted({k[1] for k in self.runs})
+
+    def groups(self, breakable_only: bool = False) -> list[str]:
+        """Group names, weakest first (unbreakable last)."""
+        rs = sorted(self.runs.values(), key=lambda r: (r.strength, r.group))
+        out: list[str] = []
+        for r in rs:
+            if r.group not in out and (r.breakable or not breakable_only):
+                out.append(r.group)
+        return out
+
+    def strength(self, group: str) -> float:
+        return next(r.strength for r in self.runs.values() if r.group == group)
+
+    def cell(self, group: str, sigma: float) -> dict[int, RunData]:
+        """seed -> run of one (group, stress)."""
+        return {k[2]: r for k, r in self.runs.items() if k[0] == group and k[1] == float(sigma)}
+
+    def stresses_of(self, group: str) -> list[float]:
+        return sorted({k[1] for k in self.runs if k[0] == group})
+
+    def groups_at(self, sigma: float, breakable_only: bool = False) -> list[str]:
+        return [g for g in self.groups(breakable_only) if self.cell(g, sigma)]
+
+    def all_runs(self) -> list[RunData]:
+        return list(self.runs.values())
+
+    # -- comparison builders --------------------------------------------------------------
+    def _gated(self, runs: list[RunData]) -> dict[str, str]:
+        return {r.name: self.gates[r.name] for r in runs if r.name in self.gates}
+
+    def single(self, label: str, quantity: str, cell: dict[int, RunData],
+               stat: Callable[[RunData], float | None], **kw) -> Comparison:
+        """Per seed, stat(run) (signed: > 0 holds); seeds where stat is None are left out."""
+        vals, used = {}, []
+        for seed, r in sorted(cell.items()):
+            x = stat(r)
+            if x is not None and math.isfinite(x):
+                vals[seed] = float(x)
+                used.append(r)
+        return Comparison(label, quantity, vals, [r.name for r in used], self._gated(used), **kw)
+
+    def multi(self, label: str, quantity: str, cells: list[dict[int, RunData]],
+              stat: Callable[[list[RunData]], float | None], **kw) -> Comparison:
+        """Per seed having every cell, stat(runs in cell order)."""
+        vals, used = {}, []
+        seeds = sorted(set.intersection(*(set(c) for c in cells))) if cells else []
+        for seed in seeds:
+            rs = [c[seed] for c in cells]
+            x = stat(rs)
+            if x is not None and math.isfinite(x):
+                vals[seed] = float(x)
+                used += rs
+        return Comparison(label, quantity, vals, sorted({r.name for r in used}), self._gated(used), **kw)
+
+    def trend(self, label: str, quantity: str, cells: list[tuple[str, dict[int, RunData]]],
+              value: Callable[[RunData], float | None], increasing: bool, margin: float = 0.0,
+              unit: str = "") -> list[Comparison]:
+        """A monotone claim over ordered cells (e.g. groups by q0 at one stress): the trend —
+        per seed having every cell, the change from the first to the last cell on the
+        least-squares line of value against the cells' rank (slope × (cells − 1), in units of
+        value, so that the resolution margin applies as to a difference), signed by the
+        claimed direction — and one reversal check per adjacent pair (paired difference within
+        a seed; it can fail the part, never pass it). Cells missing a value drop that seed."""
+        sign = 1.0 if increasing else -1.0
+        out: list[Comparison] = []
+        if len(cells) < 2:
+            return out
+        cl = [c for _, c in cells]
+
+        def slope(rs):
+            xs = [value(r) for r in rs]
+            if any(x is None for x in xs):
+                return None
+            return sign * float(np.polyfit(np.arange(len(xs)), np.asarray(xs, float), 1)[0]) * (len(xs) - 1)
+
+        names = " < ".join(n for n, _ in cells)
+        out.append(self.multi(f"{label}: trend over {names}", quantity + "/trend", cl, slope,
+                              margin=margin, unit=unit))
+        for (na, ca), (nb, cb) in zip(cells, cells[1:]):
+            def diff(rs):
+                a, b = value(rs[0]), value(rs[1])
+                return None if a is None or b is None else sign * (b - a)
+            out.append(self.multi(f"{label}: {na} → {nb}", quantity + "/pair", [ca, cb], diff,
+                                  margin=margin, unit=unit, only_fails=True))
+        return out
+
+    def trend_over_groups(self, comparisons: list[Comparison], quantity: str, value: Callable[[RunData], float | None],
+                          increasing: bool, breakable_only: bool = False, unit: str = "") -> dict:
+        """At every stress with ≥ 2 groups (and a breakable one): appends the trend over the
+        groups, weakest first, to `comparisons`; returns {"<σ> kPa": {group: ensemble mean}}."""
+        nums = {}
+        for s in self.sigmas():
+            gs = self.groups_at(s, breakable_only)
+            if len(gs) < 2 or not any(self.strength(g) < math.inf for g in gs):
+                continue
+            nums[f"{s:g} kPa"] = {g: _mean([value(r) for r in self.cell(g, s).values()]) for g in gs}
+            comparisons += self.trend(f"{s:g} kPa", quantity, [(g, self.cell(g, s)) for g in gs], value,
+                                      increasing, unit=unit)
+        return nums
+
+
+def _mean(xs) -> float | None:
+    xs = [x for x in xs if x is not None]
+    return float(np.mean(xs)) if xs else None
+
+
+def top_row(nums: dict) -> tuple[str, dict]:
+    """The highest stress's row of a {"<σ> kPa": row} table (the headline of a claim)."""
+    k = max(nums, key=lambda x: float(x.split()[0]))
+    return k, nums[k]
+
+
+def group_trend_claim(E: Ensemble, cfg: dict, cid: str, part: str, quantity: str,
+                      value: Callable[[RunData], float | None], increasing: bool, ok: str, headline: str,
+                      fmt: str = "{:.3f}", joiner: str = ", ", breakable_only: bool = False) -> Verdict:
+    """A claim of one part: `value` ordered by q0 at every stress (C2, C6); the headline is
+    the highest stress's row of ensemble means."""
+    p = Part(part)
+    nums = E.trend_over_groups(p.comparisons, quantity, value, increasing, breakable_only)
+    if not nums:
+        raise NotEvaluable("no axial stress with two groups, one of them breakable")
+    p.finish(cfg, ok)
+    s0, row = top_row(nums)
+    ours = f"{headline} at {s0}: " + joiner.join(f"{g} {fmt.format(v)}" for g, v in row.items())
+    return verdict_of(cid, [p], {quantity.replace(" ", "_") + "_mean": nums}, ours)
