@@ -22,7 +22,7 @@ from analysis import metrics  # noqa: E402
 from analysis.reader import ShearResult, load_result  # noqa: E402
 from figures import style  # noqa: E402
 
-KINDS = ("main", "validation", "rate", "seed", "scaling")
+KINDS = ("main", "ensemble", "validation", "rate", "seed", "scaling")  # docs/pipeline.md, Manifest
 QUASI_STATIC_I = 1e-3  # SPEC §2.4: the default shear velocity keeps I <= 1e-3
 PAPER_VELOCITY_MM_S = 0.02  # the paper's laboratory loading rate
 

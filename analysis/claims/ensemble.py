@@ -13,7 +13,7 @@ from typing import Callable
 import numpy as np
 
 from analysis.claims.runs import RunData, run_gates
-from analysis.claims.verdict import Comparison, NotEvaluable, Part, Verdict, verdict_of
+from analysis.claims.verdict import Comparison, NotEvaluable, Part, Verdict, mean_of, verdict_of
 
 
 class Ensemble:
@@ -125,15 +125,10 @@ class Ensemble:
             gs = self.groups_at(s, breakable_only)
             if len(gs) < 2 or not any(self.strength(g) < math.inf for g in gs):
                 continue
-            nums[f"{s:g} kPa"] = {g: _mean([value(r) for r in self.cell(g, s).values()]) for g in gs}
+            nums[f"{s:g} kPa"] = {g: mean_of([value(r) for r in self.cell(g, s).values()]) for g in gs}
             comparisons += self.trend(f"{s:g} kPa", quantity, [(g, self.cell(g, s)) for g in gs], value,
                                       increasing, unit=unit)
         return nums
-
-
-def _mean(xs) -> float | None:
-    xs = [x for x in xs if x is not None]
-    return float(np.mean(xs)) if xs else None
 
 
 def top_row(nums: dict) -> tuple[str, dict]:

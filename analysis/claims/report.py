@@ -9,7 +9,6 @@ import argparse
 import json
 import math
 import sys
-from dataclasses import asdict
 from pathlib import Path
 
 from analysis import metrics
@@ -48,7 +47,7 @@ def check(runs: list[RunData], cfg: dict) -> dict:
         out.append({"id": claim.id, "section": claim.section, "claim": claim.spec, "paper_words": claim.words,
                     "paper": claim.paper, "ours": v.ours, "figures": list(claim.figures), "verdict": v.verdict,
                     "reason": v.reason, "parts": parts, "numbers": v.numbers, "runs": v.runs,
-                    "gates": v.gates, "seeds_agree": list(v.agree)})
+                    "gates": v.gates, "seeds_agree": list(v.agree), "ungated": v.ungated})
     for e in out:
         e["label"] = label(e)
     counts = {k: sum(1 for e in out if e["verdict"] == k) for k in VERDICTS}
@@ -90,7 +89,7 @@ def render_md(report: dict, profile: str, commit: str) -> str:
          f"number (median) {_rng(pr.get('inertial_number_median'), '{:.2g}')}, stiffness scale "
          f"{_rng(pr.get('stiffness_scale'))}, growth {growth}; seeds {', '.join(map(str, report.get('seeds', []))) or '–'}.",
          "",
-         f"Verdicts: " + ", ".join(f"{n} {v}" for v, n in report["counts"].items()) + ". A part passes when the "
+         "Verdicts: " + ", ".join(f"{n} {v}" for v, n in report["counts"].items()) + ". A part passes when the "
          f"ensemble mean holds with a margin of t·SE (one-sided α = {ens.get('alpha')}, scatter measured over the "
          "seeds, paired within a seed's specimens), fails when its opposite does, and is inconclusive otherwise; "
          "with one seed nothing is measured and comparisons are inconclusive. Definitions: docs/claims.md; "
@@ -104,17 +103,19 @@ def render_md(report: dict, profile: str, commit: str) -> str:
         L += ["**Inputs missing:** " + "; ".join(report["problems"]), ""]
     gated = report.get("run_checks", {}).get("gated", {})
     if gated:
-        reasons = {}
+        reasons: dict[str, list[str]] = {}
         for n, w in gated.items():
             for why in w.split("; "):
-                reasons.setdefault(why.split(" (")[0].split(" of ")[0], []).append(n)
-        L += [f"**Run checks:** {len(gated)} runs fail them (config/claims.yaml `run_checks`); a verdict resting on "
-              "one is *not evaluable: run checks*: " + "; ".join(f"{k}: {len(v)} runs" for k, v in reasons.items()), ""]
+                reasons.setdefault(why.split(":")[0], []).append(n)
+        L += [f"**Run checks:** {len(gated)} runs fail them (config/claims.yaml `run_checks`; each run's reasons "
+              "in claims.json `run_checks.gated`); a verdict resting on one is *not evaluable: run checks*: "
+              + "; ".join(f"{k} {len(v)} runs" for k, v in reasons.items()), ""]
     L += ["| claim | verdict | ours | paper | seeds agree | figure |", "|---|---|---|---|---|---|"]
     for e in report["claims"]:
         a, n = e.get("seeds_agree", [0, 0])
         figs = ", ".join(f"[{f}](figures/{f}.png)" for f in e["figures"])
-        L.append(f"| {e['id']}: {e['claim']} | **{e['label']}** | {_cell(e.get('ours') or '–')} | "
+        shown = e["label"] + (f" (without the gate: {e['ungated']})" if e.get("ungated") else "")
+        L.append(f"| {e['id']}: {e['claim']} | **{shown}** | {_cell(e.get('ours') or e['reason'] or '–')} | "
                  f"{_cell(e.get('paper', ''))} | {a}/{n} | {figs} |")
     L += ["", "## Details", ""]
     for e in report["claims"]:
@@ -185,5 +186,3 @@ def main(argv=None) -> int:
         print(f"claims: warning: {p}", file=sys.stderr)
     return 0
 
-
-__all__ = ["check", "render_md", "main", "json_safe", "evaluate", "asdict"]

@@ -14,7 +14,6 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis import metrics
 from analysis.config import REPO
 
 CLAIM_KINDS = ("main", "ensemble", "seed")
@@ -78,7 +77,8 @@ class RunData:
 
 
 def run_gates(r: RunData, cfg: dict) -> list[str]:
-    """Why a run did not test what it claims to (config/claims.yaml `run_checks`); [] if it did."""
+    """Why a run did not test what it claims to (config/claims.yaml `run_checks`), each as
+    "<check>: <measured>"; [] if it did."""
     c = cfg.get("run_checks", {})
     s, out = r.s, []
     missing = [k for k in c.get("required_records", []) if s.get(k) in (None, {}, [])]
@@ -87,21 +87,21 @@ def run_gates(r: RunData, cfg: dict) -> list[str]:
     dev = (s.get("servo") or {}).get("mean_abs_deviation")
     lim = c.get("servo_mean_abs_deviation_max")
     if lim is not None and dev is not None and dev > lim:
-        out.append(f"servo mean deviation {dev:.1%} of the axial stress (> {lim:.0%})")
+        out.append(f"servo: mean deviation {dev:.1%} of the axial stress (> {lim:.0%})")
     inum = (s.get("inertial_number") or {}).get("median")
     lim = c.get("inertial_number_max")
     if lim is not None and inum is not None and inum > lim:
-        out.append(f"inertial number {inum:.2g} (> {lim:.0e}, SPEC §2.4)")
+        out.append(f"inertial number: median {inum:.2g} (> {lim:.0e}, SPEC §2.4)")
     dw = (s.get("engine_balances") or {}).get("damping_work_fraction")
     lim = c.get("damping_work_fraction_max")
     if lim is not None and dw is not None and dw > lim:
-        out.append(f"damping took {dw:.1%} of the wall work (> {lim:.0%})")
+        out.append(f"damping: {dw:.1%} of the wall work (> {lim:.0%})")
     cr = s.get("crushing") or {}
     lim = c.get("first_step_crushed_fraction_max")
     if lim is not None and r.breakable and r.originals and cr.get("first_step_events"):
         f = cr["first_step_events"] / r.originals
         if f > lim:
-            out.append(f"{cr['first_step_events']} crushes at the first step of shear "
+            out.append(f"first-step crushes: {cr['first_step_events']} at the first step of shear "
                        f"({f:.1%} of the originals, > {lim:.0%})")
     return out
 
@@ -156,5 +156,3 @@ def protocol(runs: list[RunData]) -> dict:
         "seeds": sorted({r.seed for r in runs}),
     }
 
-
-__all__ = ["RunData", "run_gates", "load_runs", "resolve", "protocol", "UNBREAKABLE", "metrics"]

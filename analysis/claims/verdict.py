@@ -202,6 +202,7 @@ class Verdict:
     ours: str = ""                       # the headline number(s), beside the paper's
     gates: dict[str, str] = field(default_factory=dict)
     agree: tuple[int, int] = (0, 0)
+    ungated: str | None = None           # what a gated verdict would be without the gate
 
 
 def verdict_of(cid: str, parts: list[Part], numbers: dict, ours: str) -> Verdict:
@@ -212,10 +213,11 @@ def verdict_of(cid: str, parts: list[Part], numbers: dict, ours: str) -> Verdict
         gates.update(p.gates())
     v = combine(parts)
     reason = "; ".join(f"{p.name}: {p.verdict}" for p in parts)
+    ungated = None
     if v == NOT_EVALUABLE and gates:
         ungated = all_of([p.ungated or NOT_EVALUABLE for p in parts])
-        reason = f"run checks ({len(gates)} runs gated); without the gate: {ungated}. " + reason
-    return Verdict(cid, v, reason, numbers, parts, runs, ours, gates, seeds_agree(parts))
+        reason = f"{len(gates)} runs gated; without the gate: {ungated}. " + reason
+    return Verdict(cid, v, reason, numbers, parts, runs, ours, gates, seeds_agree(parts), ungated)
 
 
 def mean_of(xs) -> float | None:

@@ -33,6 +33,7 @@ figure{margin:1.5em 0;padding:1em;border:1px solid #ddd}figure img{max-width:100
 .pass{background:#e3f4e3}.fail{background:#f8e0e0}.ne{background:#f2f2f2}.inc{background:#fbf3d5}
 nav a{margin-right:.8em}
 table.grid td{vertical-align:middle}table.grid img{height:64px;margin:0 2px;border:1px solid #ccc}
+table.grid td:last-child{white-space:nowrap}.small{font-weight:normal;font-size:.85em;color:#555}
 table.grid .v{font-weight:bold;white-space:nowrap}.proto{background:#f7f7fb;padding:.5em;border:1px solid #dde}
 """
 
@@ -167,9 +168,11 @@ def verdict_grid(claims_json: str | None, figures_dir: str, rel) -> str:
                 thumbs.append(f'<a href="#{html.escape(name)}">{html.escape(name)}</a>')
         a, n = (e.get("seeds_agree") or [0, 0])[:2]
         cls = VERDICT_CLASS.get(e.get("verdict"), "")
+        ungated = (f'<br><span class="small">without the gate: {html.escape(e["ungated"])}</span>'
+                   if e.get("ungated") else "")
         h.append(f'<tr class="{cls}"><td><b>{html.escape(e["id"])}</b> {html.escape(e.get("claim", ""))}</td>'
-                 f'<td class="v">{html.escape(e.get("label", e.get("verdict", "")))}</td>'
-                 f'<td>{html.escape(e.get("ours") or "–")}</td><td>{html.escape(e.get("paper", ""))}</td>'
+                 f'<td class="v">{html.escape(e.get("label", e.get("verdict", "")))}{ungated}</td>'
+                 f'<td>{html.escape(e.get("ours") or e.get("reason") or "–")}</td><td>{html.escape(e.get("paper", ""))}</td>'
                  f'<td>{a}/{n}</td><td>{"".join(thumbs)}</td></tr>')
     return "\n".join(h) + "</table>"
 
