@@ -22,7 +22,7 @@ from analysis import metrics  # noqa: E402
 from analysis.reader import ShearResult, load_result  # noqa: E402
 from figures import style  # noqa: E402
 
-KINDS = ("main", "validation", "rate", "seed", "scaling")
+KINDS = ("main", "ensemble", "validation", "rate", "seed", "scaling")  # docs/pipeline.md, Manifest
 QUASI_STATIC_I = 1e-3  # SPEC §2.4: the default shear velocity keeps I <= 1e-3
 PAPER_VELOCITY_MM_S = 0.02  # the paper's laboratory loading rate
 
@@ -150,12 +150,12 @@ def inertial_number(res: ShearResult) -> tuple[float, float]:
 
 def analysis_params(manifest: Manifest) -> dict:
     """The metric parameters (smoothing window, ...) the summaries and claims use: the
-    manifest's copy of config/claims.yaml, else that file through analysis.claims."""
+    manifest's copy of config/claims.yaml, else that file through analysis.config."""
     params = (manifest.raw.get("claims") or {}).get("analysis")
     if params:
         return dict(params)
     try:
-        from analysis.claims import load_config
+        from analysis.config import load_config
         return dict(load_config(None)["analysis"])
     except (ImportError, OSError, KeyError, ValueError):
         return {}
