@@ -42,7 +42,7 @@ with h5py.File(path, "r") as f:
     s = f["series"]
     step = np.asarray(s["step"], dtype=float)
     n = np.asarray(s["particle_count"], dtype=float)
-    crushes = f["crush_events"]["parent"].shape[0] if "crush_events" in f else 0
+    crushes = f["crush_events"]["parent_id"].shape[0] if "crush_events" in f else 0
 # particle-steps of the shear stage: each output interval at the count it ends with
 psteps = float(np.sum(np.diff(step) * n[1:]))
 sec = float(t1) - float(t0)

@@ -755,7 +755,6 @@ template <class Use>
 void Simulation::for_pair_chunks(PairList& L, std::size_t begin, std::size_t end, bool record, Use&& use) {
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "Vec3 must be three packed doubles");
   const Lane3 len = domain.length(time_), rate = domain.length_rate(time_);
-  if (record) L.ensure_records();
   const PairKernelArgs k{particles.x.data()->data(), particles.v.data()->data(), particles.w.data()->data(),
                          particles.r.data(), L.i.data(), L.j.data(), L.shift.data(), L.damp_n.data(),
                          L.damp_s.data(), L.hfx.data(), L.hfy.data(), L.hfz.data(), L.hmx.data(), L.hmy.data(),
@@ -785,6 +784,10 @@ void Simulation::compute_pair_forces(bool record) {
     particles.f[i].setZero();
     particles.t[i].setZero();
     particles.stress[i] = Sym3{};
+  }
+  if (record) {  // before the threads: every slab writes into these
+    direct_.ensure_records();
+    cross_.ensure_records();
   }
   const std::size_t nslab = slab_.size() - 1;
   const std::uint32_t* pi = direct_.i.data();

@@ -1,11 +1,12 @@
-// The time-step loop: contact detection (cell grid + Verlet skin), one force pass over
-// particle pairs and particle–wall candidates, a gather pass that sums forces, torques
-// and the average stress per particle in a fixed order, and the leapfrog integrator
-// with PFC local damping.
+// The time-step loop: contact detection (cell grid + Verlet skin, patched after crushes),
+// one force pass over particle pairs that adds into both particles, a per-particle pass
+// over the few cross pairs and the wall candidates, and the leapfrog integrator with PFC
+// local damping.
 //
-// Determinism: every pair's force is computed independently and written to its own slot;
-// each particle then sums its slots in list order. No floating-point atomics, no
-// thread-dependent reductions: the same input gives the same bytes on any thread count.
+// Determinism: the pairs are cut into slabs of the storage that touch only the next slab;
+// even slabs run in parallel, then odd ones, so every particle receives its sums in list
+// order. No floating-point atomics, no thread-dependent reductions: the same input gives
+// the same bytes on any thread count (docs/ARCHITECTURE.md, "Determinism").
 #pragma once
 #include <cstdint>
 #include <vector>
