@@ -10,8 +10,9 @@ description: >-
   Checks the pipeline, not the physics.
 
 main:
-  # Two seeds of the whole matrix, so that CI runs the ensemble verdicts end to end.
-  seeds: [1, 2]
+  # One seed: the seed-2 specimen at 200 kPa did not consolidate on this box (2026-12-17,
+  # docs/claims.md "Ensembles"); the ensemble verdicts are tested on synthetic worlds.
+  seeds: [1]
   run:
     box: {width_mm: 36, height_mm: 24}
     # 2000 mm/s blows up this small box. Frictionless compaction: with the calibrated 0.25 the

@@ -137,12 +137,14 @@ def test_main_seeds_build_one_matrix_per_seed_each_from_its_own_specimens():
     assert next(e for e in seeds if e["name"] == "seed3_q3.00_s300")["alias_of"] == "q3.00_s300_seed3"
 
 
-def test_main_seeds_default_to_seed_and_smoke_runs_two():
+def test_main_seeds_default_to_seed_and_a_second_seed_adds_a_matrix():
     assert Plan(load()).main_seeds() == [1]
     cfg = copy.deepcopy(load())
     del cfg["main"]["seeds"]
     assert Plan(cfg).main_seeds() == [1]
-    smoke = Plan(load("smoke"))
+    two = copy.deepcopy(load("smoke"))
+    two["main"]["seeds"] = [1, 2]
+    smoke = Plan(two)
     assert smoke.main_seeds() == [1, 2]
     assert len([e for e in smoke.runs if e["kind"] == "ensemble"]) == 24
     assert Plan(load("default")).main_seeds() == [1]
