@@ -10,8 +10,8 @@ description: >-
   Checks the pipeline, not the physics.
 
 main:
-  # One seed: the seed-2 specimen at 200 kPa did not consolidate on this box (2026-12-17,
-  # docs/claims.md "Ensembles"); the ensemble verdicts are tested on synthetic worlds.
+  # One seed (why: docs/claims.md, "Ensembles in CI"); the ensemble verdicts are tested on
+  # synthetic worlds.
   seeds: [1]
   run:
     box: {width_mm: 36, height_mm: 24}

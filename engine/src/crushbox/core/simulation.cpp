@@ -449,8 +449,9 @@ void Simulation::build_pairs() {
       const std::uint32_t total = (pair_off_[i + 1] - pair_off_[i]) + (xoff[i + 1] - xoff[i]);
       for (std::uint32_t k = 0; k < total; ++k, ++q) {
         const std::uint32_t j = buf[q].j;
-        PairList& L = is_direct(i, j) ? direct_ : cross_;
-        const std::uint32_t p = is_direct(i, j) ? pd++ : pc++;
+        const bool direct = is_direct(i, j);
+        PairList& L = direct ? direct_ : cross_;
+        const std::uint32_t p = direct ? pd++ : pc++;
         L.i[p] = static_cast<std::uint32_t>(i);
         L.j[p] = j;
         L.shift[p] = buf[q].shift;

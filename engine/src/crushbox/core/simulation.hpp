@@ -43,9 +43,9 @@ struct SimulationParams {
   // Keep the contact normals and lever arms that contacts() reports, in every step. Long
   // runs switch this off and call record_next_step() before the steps they output.
   bool record_contacts = true;
-  // Below this many particles every loop runs on the calling thread: a step then takes
-  // well under a millisecond, and the barriers of its ~8 parallel regions would cost more
-  // than a second thread gains (docs/performance.md, "Threads"). Results do not depend on it.
+  // Below this many particles every loop runs on the calling thread: such steps are short
+  // against the barriers of the step's ~8 parallel regions. A choice, not yet a measured
+  // optimum (docs/performance.md, "Threads"). Results do not depend on it.
   std::size_t min_parallel_particles = 2000;
 };
 
