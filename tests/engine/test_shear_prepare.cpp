@@ -46,3 +46,36 @@ TEST(ShearPrepare, ConsolidationReachesTargetStressAndRatio) {
   EXPECT_TRUE(f.root().has("provenance"));
   EXPECT_FALSE(fs::exists(state + ".ckpt.h5"));
 }
+
+// The platen leaves a jammed packing at the start of consolidation and has to find it again.
+// With the servo's contact count refreshed only at the checks (and 1 while clear) the gain was
+// up to 30 times too high at re-contact and this specimen rang between 0 and 1 MPa for 5 M
+// steps; with the per-step count it settles in ~45,000 (docs/shear.md, "Servo").
+TEST(ShearPrepare, ServoSettlesAfterThePlatenLostContact) {
+  fs::create_directories(SHEAR_FIXTURE_DIR);
+  const std::string state = fixture("servo_recontact.h5");
+  fs::remove(state);
+  ASSERT_EQ(run_crushbox("prepare '" + source("config/test/servo_recontact.yaml") + "' -o '" + state + "' --threads 1",
+                         fixture("servo_recontact.log")),
+            0)
+      << read_bytes(fixture("servo_recontact.log"));
+  h5::File f = h5::File::open(state);
+  const h5::Group s = f.root().group("prepare_series");
+  const auto stage = s.read<std::int32_t>("stage").data;
+  const auto pc = s.read<std::int64_t>("platen_contacts").data;
+  const auto step = s.read<std::int64_t>("step").data;
+  std::size_t first = stage.size(), recontact = stage.size();
+  for (std::size_t k = 0; k < stage.size(); ++k) {
+    if (stage[k] != 1) continue;  // consolidate
+    if (first == stage.size()) first = k;
+    if (pc[k] > 0 && recontact == stage.size()) recontact = k;
+  }
+  ASSERT_LT(first, stage.size());
+  ASSERT_LT(recontact, stage.size());
+  const std::int64_t steps = f.root().group("consolidation").attr_int64("steps") - step[first];
+  std::printf("[measured] consolidation after the jam: %lld steps\n", static_cast<long long>(steps));
+  EXPECT_LT(steps, 200000);
+  // once back on the specimen, the platen stays on it at every check
+  for (std::size_t k = recontact; k < stage.size(); ++k)
+    if (stage[k] == 1) EXPECT_GT(pc[k], 0) << "platen clear at step " << step[k];
+}

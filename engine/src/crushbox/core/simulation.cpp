@@ -889,10 +889,11 @@ void Simulation::compute_wall_forces_and_gather() {
 
   // Wall loads: serial, in particle order (fixed summation order); over the wall
   // candidates only, which are stored in particle order.
-  for (Wall& wl : walls) { wl.force.setZero(); wl.moment.setZero(); }
+  for (Wall& wl : walls) { wl.force.setZero(); wl.moment.setZero(); wl.contacts = 0; }
   for (std::size_t c = 0; c < wc_wall_.size(); ++c) {
     if (!wc_touch_[c]) continue;
     Wall& wl = walls[wc_wall_[c]];
+    ++wl.contacts;
     wl.force -= wc_f_[c];
     wl.moment += (wc_point_[c] - wl.centre).cross(-wc_f_[c]) - wc_m_[c];
   }

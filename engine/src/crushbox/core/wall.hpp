@@ -22,6 +22,7 @@ struct Wall {
   // Accumulated over the last step: what particles exert on the wall.
   Vec3 force = Vec3::Zero();   // [N]
   Vec3 moment = Vec3::Zero();  // about the centre [N·m]
+  std::int64_t contacts = 0;   // particles touching it
 
   // Closest point of the rectangle to p.
   Vec3 closest_point(const Vec3& p) const {

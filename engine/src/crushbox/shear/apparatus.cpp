@@ -235,7 +235,7 @@ void Apparatus::advance(bool record) {
   Wall& platen = sim.walls[kPlaten];
   const double A = area(), sigma = platen.force.z() / A, target = cfg.axial_stress;
   auto servo_velocity = [&]() {
-    const double gain = cfg.servo_alpha / (cfg.contact.kn * static_cast<double>(std::max<std::int64_t>(1, platen_contacts)) *
+    const double gain = cfg.servo_alpha / (cfg.contact.kn * static_cast<double>(platen_contacts) *
                                            sim.params.dt);
     // PI: the proportional part G·ΔF, plus an integral part that carries the steady
     // velocity (dilation, contraction) so that no steady stress error is needed for it.
@@ -270,6 +270,7 @@ void Apparatus::advance(bool record) {
   }
   if (record) sim.record_next_step();
   sim.step();
+  if (platen.contacts > 0) platen_contacts = platen.contacts;
   if (crushing && record) fragmentation.sample_overlaps(sim);
   if (stage == Stage::shear) {  // work of the walls on the particles: −F_wall·v_wall·dt
     for (const Wall& w : sim.walls) wall_work -= w.force.dot(w.velocity) * sim.params.dt;
@@ -357,7 +358,6 @@ SeriesRow Apparatus::measure(bool need) {
   if (need) {
     std::int64_t pairs = 0, pc = 0;
     count_contacts(pairs, pc);
-    platen_contacts = std::max<std::int64_t>(1, pc);
     row.platen_contacts = pc;
     row.coordination = row.particles ? 2.0 * static_cast<double>(pairs) / static_cast<double>(row.particles) : 0.0;
     row.ufr = unbalanced_force_ratio();
