@@ -25,6 +25,7 @@ crushbox_test(test_damping)
 # binary on a small specimen. The consolidated state is prepared once (a ctest fixture)
 # and shared by the shear tests.
 crushbox_test(test_shear_config crushbox_io)
+crushbox_test(test_shear_schedule crushbox_io)
 target_compile_definitions(test_shear_config PRIVATE CRUSHBOX_EXE="$<TARGET_FILE:crushbox>"
   CRUSHBOX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_shear_config crushbox)

@@ -251,3 +251,19 @@ TEST(ShearConfigErrors, CrushingKeys) {
   EXPECT_NE(error_of("crushing:\n  growth_ramp: cubic\n").find("crushing.growth_ramp: must be smoothstep or linear"),
             std::string::npos);
 }
+
+// contact.stiffness_scale softens kn and ks together; the time step grows as 1/sqrt(scale).
+TEST(ShearConfig, StiffnessScaleSoftensTheContactAndLengthensTheStep) {
+  auto dt_and_kn = [](const std::string& text) {
+    shear::Apparatus a(parse_shear_config(text, "run.yaml").cfg);
+    a.generate_specimen();
+    return std::make_pair(a.sim.params.dt, a.sim.params.contact.kn);
+  };
+  const auto [dt1, kn1] = dt_and_kn("seed: 3\n");
+  const auto [dt01, kn01] = dt_and_kn("seed: 3\ncontact: {stiffness_scale: 0.1}\n");
+  EXPECT_DOUBLE_EQ(kn1, 5.5e8);
+  EXPECT_DOUBLE_EQ(kn01, 5.5e7);
+  EXPECT_NEAR(dt01 / dt1, std::sqrt(10.0), 1e-12);
+  EXPECT_NE(error_of("contact: {stiffness_scale: 0}\n").find("contact.stiffness_scale"), std::string::npos);
+  EXPECT_NE(error_of("contact: {stiffness_scale: 2}\n").find("must be in (0, 1]"), std::string::npos);
+}

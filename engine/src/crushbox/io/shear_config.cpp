@@ -195,11 +195,15 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
 
   // contact (SPEC §2.1)
   const MapView ct(c, section(top, "contact"),
-                   {"kn_N_m", "ks_N_m", "friction", "rolling_friction", "wall_friction", "wall_rolling_friction"});
+                   {"kn_N_m", "ks_N_m", "stiffness_scale", "friction", "rolling_friction", "wall_friction",
+                    "wall_rolling_friction"});
   cfg.contact.kn = ct.number("kn_N_m", 5.5e8);
   check(c, ct, "kn_N_m", cfg.contact.kn > 0.0, "must be > 0 [N/m]");
   cfg.contact.ks = ct.number("ks_N_m", 5.5e8);
   check(c, ct, "ks_N_m", cfg.contact.ks >= 0.0, "must be >= 0 [N/m]");
+  cfg.stiffness_scale = ct.number("stiffness_scale", 1.0);
+  check(c, ct, "stiffness_scale", cfg.stiffness_scale > 0.0 && cfg.stiffness_scale <= 1.0,
+        "must be in (0, 1] (a softer contact than kn_N_m, ks_N_m; the time step grows as 1/sqrt(scale))");
   cfg.contact.mu = ct.number("friction", 0.5);
   check(c, ct, "friction", cfg.contact.mu >= 0.0, "must be >= 0");
   cfg.contact.mu_roll = ct.number("rolling_friction", 0.1);
@@ -260,8 +264,8 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
 
   // shear
   const MapView sh(c, section(top, "shear"),
-                   {"velocity_mm_s", "displacement_mm", "flap_length_mm", "local_damping", "damping_frame",
-                    "contact_damping_ratio"});
+                   {"velocity_mm_s", "displacement_mm", "ramp_mm", "flap_length_mm", "local_damping",
+                    "damping_frame", "contact_damping_ratio"});
   cfg.shear_damping_frame = sh.text("damping_frame", "box_halves");
   check(c, sh, "damping_frame", cfg.shear_damping_frame == "box_halves" || cfg.shear_damping_frame == "absolute",
         "must be box_halves (local damping on velocities relative to the box half holding the particle) or "
@@ -276,6 +280,9 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
   cfg.shear_displacement = sh.number("displacement_mm", 17.6) * 1e-3;
   check(c, sh, "displacement_mm", cfg.shear_displacement > 0.0 && cfg.shear_displacement <= 0.5 * cfg.box_width,
         "must be in (0, box.width_mm / 2]");
+  cfg.shear_ramp = sh.number("ramp_mm", std::min(0.5, 0.5e3 * cfg.shear_displacement)) * 1e-3;
+  check(c, sh, "ramp_mm", cfg.shear_ramp >= 0.0 && cfg.shear_ramp <= cfg.shear_displacement,
+        "must be in [0, shear.displacement_mm] (0 = the full velocity from the first step)");
   cfg.flap_length = sh.number("flap_length_mm", 0.0) * 1e-3;
   if (sh.find("flap_length_mm") && !sh.find("flap_length_mm")->node.IsNull())
     check(c, sh, "flap_length_mm", cfg.flap_length >= cfg.shear_displacement + dmax,
@@ -373,6 +380,7 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
   out["specimen"] = spo;
   out["contact"] = {{"kn_N_m", cfg.contact.kn},
                     {"ks_N_m", cfg.contact.ks},
+                    {"stiffness_scale", cfg.stiffness_scale},
                     {"friction", cfg.contact.mu},
                     {"rolling_friction", cfg.contact.mu_roll},
                     {"wall_friction", cfg.wall_friction},
@@ -393,6 +401,7 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
                   {"integral_gain", cfg.servo_integral}};
   out["shear"] = {{"velocity_mm_s", cfg.shear_velocity * 1e3},
                   {"displacement_mm", cfg.shear_displacement * 1e3},
+                  {"ramp_mm", cfg.shear_ramp * 1e3},
                   {"flap_length_mm", cfg.flap_length * 1e3},
                   {"local_damping", cfg.shear_local_damping},
                   {"damping_frame", cfg.shear_damping_frame},

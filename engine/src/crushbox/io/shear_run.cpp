@@ -261,13 +261,12 @@ void run_shear(const LoadedShearConfig& lc, const ShearRunOptions& opt) {
   if (!resumed) a.begin_shear();
   Runner run(a, lc.resolved, opt);
   Simulation& sim = a.sim;
-  const std::int64_t total = a.shear_steps_total(), every = a.shear_series_every();
-  std::vector<std::int64_t> snaps = a.snapshot_steps();
-  for (auto& s : snaps) s = std::max<std::int64_t>(1, s);
+  const std::int64_t total = a.shear_steps_total();
+  const std::vector<std::int64_t> rows = a.shear_series_steps(), snaps = a.snapshot_steps();
   const std::int64_t check = a.cfg.check_every;
   while (a.stage == Stage::shear) {
     const std::int64_t j = sim.step_count() + 1 - a.shear_start_step;
-    const bool series = j == 1 || j % every == 0 || j == total;
+    const bool series = j == 1 || j == total || std::binary_search(rows.begin(), rows.end(), j);
     const bool snap = a.snapshots.size() < snaps.size() && snaps[a.snapshots.size()] == j;
     const bool probe = series || snap || j % check == 0;
     a.advance(probe);

@@ -112,7 +112,7 @@ void Apparatus::build_walls(double loose_height) {
 }
 
 void Apparatus::set_params(double dt, double skin) {
-  sim.params.contact = cfg.contact;
+  sim.params.contact = contact_params();
   sim.params.gravity = Vec3(0, 0, -cfg.gravity);
   sim.params.dt = dt;
   sim.params.skin = skin;
@@ -198,7 +198,7 @@ void Apparatus::generate_specimen() {
   }
   double rmin = rad.front();
   for (double r : rad) rmin = std::min(rmin, r);
-  sim.params.contact = cfg.contact;
+  sim.params.contact = contact_params();
   const double dt = sim.stable_time_step(cfg.dt_safety);
   stage = Stage::compress;
   set_params(dt, 0.2 * rmin);
@@ -218,16 +218,60 @@ void Apparatus::generate_specimen() {
   stage_start_step = 0;
 }
 
-std::int64_t Apparatus::shear_steps_total() const {
-  return std::max<std::int64_t>(1, std::llround(cfg.shear_displacement / (cfg.shear_velocity * sim.params.dt)));
+ContactParams Apparatus::contact_params() const {
+  ContactParams p = cfg.contact;
+  p.kn *= cfg.stiffness_scale;
+  p.ks *= cfg.stiffness_scale;
+  return p;
 }
-std::int64_t Apparatus::shear_series_every() const {
-  return std::max<std::int64_t>(1, std::llround(cfg.series_every / (cfg.shear_velocity * sim.params.dt)));
+
+// The ramp is a smoothstep S(x) = 3x² − 2x³ in time, sampled at mid-steps, over N steps:
+// the acceleration starts and ends at 0, and the displacement during it is N·v·dt/2 (the
+// samples are symmetric about x = 1/2), so N = 2·ramp/(v·dt).
+std::int64_t Apparatus::shear_ramp_steps() const {
+  return std::llround(2.0 * cfg.shear_ramp / (cfg.shear_velocity * sim.params.dt));
+}
+double Apparatus::shear_velocity_at(std::int64_t j) const {
+  const std::int64_t n = shear_ramp_steps();
+  if (j > n) return cfg.shear_velocity;
+  const double x = (static_cast<double>(j) - 0.5) / static_cast<double>(n);
+  return cfg.shear_velocity * x * x * (3.0 - 2.0 * x);
+}
+double Apparatus::shear_displacement_after(std::int64_t j) const {
+  const std::int64_t n = shear_ramp_steps();
+  const double step = cfg.shear_velocity * sim.params.dt;
+  if (j >= n) return step * (0.5 * static_cast<double>(n) + static_cast<double>(j - n));
+  // Σ_{i≤j} S((i − ½)/n) in closed form: Σ(i − ½)² = j(4j² − 1)/12, Σ(i − ½)³ = j²(2j² − 1)/8.
+  const double J = static_cast<double>(j), N = static_cast<double>(n);
+  return step * (J * (4.0 * J * J - 1.0) / (4.0 * N * N) - J * J * (2.0 * J * J - 1.0) / (4.0 * N * N * N));
+}
+std::int64_t Apparatus::shear_step_at(double u) const {
+  const std::int64_t n = shear_ramp_steps();
+  const double step = cfg.shear_velocity * sim.params.dt;
+  if (u >= shear_displacement_after(n)) return n + std::llround((u - shear_displacement_after(n)) / step);
+  std::int64_t lo = 0, hi = n;  // u(lo) < u <= u(hi)
+  while (hi - lo > 1) {
+    const std::int64_t mid = lo + (hi - lo) / 2;
+    (shear_displacement_after(mid) < u ? lo : hi) = mid;
+  }
+  return u - shear_displacement_after(lo) < shear_displacement_after(hi) - u ? lo : hi;
+}
+std::int64_t Apparatus::shear_steps_total() const {
+  return std::max<std::int64_t>(1, shear_step_at(cfg.shear_displacement));
+}
+std::vector<std::int64_t> Apparatus::shear_series_steps() const {
+  std::vector<std::int64_t> s;
+  const std::int64_t total = shear_steps_total();
+  for (std::int64_t k = 1;; ++k) {
+    const std::int64_t j = shear_step_at(static_cast<double>(k) * cfg.series_every);
+    if (j >= total) break;
+    if (j > 1 && (s.empty() || j > s.back())) s.push_back(j);
+  }
+  return s;
 }
 std::vector<std::int64_t> Apparatus::snapshot_steps() const {
   std::vector<std::int64_t> s;
-  for (double u : cfg.snapshots)
-    s.push_back(std::min<std::int64_t>(shear_steps_total(), std::llround(u / (cfg.shear_velocity * sim.params.dt))));
+  for (double u : cfg.snapshots) s.push_back(std::clamp<std::int64_t>(shear_step_at(u), 1, shear_steps_total()));
   return s;
 }
 
@@ -235,7 +279,7 @@ void Apparatus::advance(bool record) {
   Wall& platen = sim.walls[kPlaten];
   const double A = area(), sigma = platen.force.z() / A, target = cfg.axial_stress;
   auto servo_velocity = [&]() {
-    const double gain = cfg.servo_alpha / (cfg.contact.kn * static_cast<double>(platen_contacts) *
+    const double gain = cfg.servo_alpha / (sim.params.contact.kn * static_cast<double>(platen_contacts) *
                                            sim.params.dt);
     // PI: the proportional part G·ΔF, plus an integral part that carries the steady
     // velocity (dilation, contraction) so that no steady stress error is needed for it.
@@ -254,9 +298,10 @@ void Apparatus::advance(bool record) {
       platen.velocity = Vec3(0, 0, servo_velocity());
       break;
     case Stage::shear: {
-      const double v = cfg.shear_velocity;
+      const double v = shear_velocity_at(sim.step_count() + 1 - shear_start_step);
       for (int w : {kUpperXm, kUpperXp, kFlapUpper}) sim.walls[w].velocity = Vec3(v, 0, 0);
       platen.velocity = Vec3(v, 0, servo_velocity());
+      if (sim.params.damping_frame.split) sim.params.damping_frame.v_above = Vec3(v, 0, 0);
       break;
     }
     default:

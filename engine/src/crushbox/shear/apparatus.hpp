@@ -141,13 +141,21 @@ class Apparatus {
   // Walls and simulation parameters only (restoring a state fills in the rest).
   void build_walls(double loose_height);
   void set_params(double dt, double skin);
+  // The contact law of the run: the config's, stiffnesses times contact.stiffness_scale.
+  ContactParams contact_params() const;
   // Contact friction of the current stage (compression has its own, see ShearConfig).
   void apply_stage_params();
 
-  // Steps in the current stage target; shear stage totals and snapshot steps.
+  // The shear schedule, in shear steps j = 1, 2, … (the step taken after j − 1 of them): the
+  // velocity ramps up over the first ramp steps (docs/shear.md, "Stages"), and every
+  // displacement-keyed output is taken at the step whose nominal displacement is nearest.
+  std::int64_t shear_ramp_steps() const;
+  double shear_velocity_at(std::int64_t j) const;      // upper box velocity in step j [m/s]
+  double shear_displacement_after(std::int64_t j) const;  // nominal u after j steps [m]
+  std::int64_t shear_step_at(double u) const;           // the step whose u is nearest u [m]
   std::int64_t shear_steps_total() const;
-  std::int64_t shear_series_every() const;
-  std::vector<std::int64_t> snapshot_steps() const;  // relative to shear start
+  std::vector<std::int64_t> shear_series_steps() const;  // rows between the first and the last step
+  std::vector<std::int64_t> snapshot_steps() const;
 
   // Sets wall velocities for the coming step (stage logic, servo), then steps.
   // `record` keeps contact records for a measurement after the step.

@@ -36,7 +36,8 @@ struct ShearConfig {
   std::int64_t placement_attempts = 200000;  // random tries per particle before giving up
 
   // contact and dynamics (SPEC §2.1)
-  ContactParams contact;              // kn, ks, mu, mu_roll (dashpots off)
+  ContactParams contact;              // kn, ks as given, mu, mu_roll (dashpots off)
+  double stiffness_scale = 1.0;       // multiplies kn and ks in the run (Apparatus::contact_params) [-]
   double wall_friction = 0.0;
   double wall_rolling_friction = 0.0;
   double local_damping = 0.7;         // PFC local damping α while preparing [-]
@@ -79,6 +80,7 @@ struct ShearConfig {
   // shear
   double shear_velocity = 0.05;       // [m/s]
   double shear_displacement = 0.0176; // [m]
+  double shear_ramp = 0.0;            // displacement imposed while the velocity ramps up from 0 [m]
   double flap_length = 0.0;           // [m]; resolved at load (never 0 after it)
 
   // crushing (SPEC §2.2–2.3), in the shear stage only
