@@ -149,11 +149,11 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "weibull_modulus": _f(crushing.get("weibull_modulus", 3.3)),
         "shear_velocity_mm_s": _f(r.config.get("shear", {}).get("velocity_mm_s")),
         # The protocol the claims page states: stiffness scale (1 where the engine has no such
-        # key) and the children's growth duration, in steps and in time.
+        # key) and the children's growth duration, crushing.growth_ms (None in results of
+        # before 2026-12-18, whose configs gave a step count).
         "stiffness_scale": _f((r.config.get("contact") or {}).get("stiffness_scale", 1.0)),
-        "growth_steps": None if r.unbreakable else crushing.get("growth_steps"),
-        "growth_duration_s": None if r.unbreakable or crushing.get("growth_steps") is None
-        else _f(crushing["growth_steps"] * r.dt),
+        "growth_duration_s": None if r.unbreakable or crushing.get("growth_ms") is None
+        else _f(crushing["growth_ms"] * 1e-3),
         "box_width_m": r.box_width, "box_height_m": r.box_height,
         "params": dict(params),
         "particles": {"original_count": n0, "final_count": int(len(final_d))},

@@ -41,10 +41,12 @@ crushing:                      # breakable groups (docs/pipeline.md); q0_MPa com
   d0_mm: 3.0
   d_lim_mm: 1.0
   deterministic: false
-  # Children grow over 100,000 steps = 7.5 ms at dt 7.5e-8 s, i.e. 0.094 mm of shear at
-  # 12.5 mm/s (docs/shear.md). Profiles with a faster shear scale this down with the velocity
-  # (from 0.375 mm, its span at 50 mm/s) so that the growth spans a comparable displacement.
-  growth_steps: 100000
+  # Children grow over 7.5 ms of simulated time (about 100,000 steps at dt 7.53e-8 s), i.e.
+  # 0.094 mm of shear at 12.5 mm/s (docs/shear.md). A duration, not a step count: it keeps
+  # its meaning when dt, the stiffness or the shear rate change. Profiles with a faster
+  # shear shorten it (from 0.375 mm, its span at 50 mm/s) so that the growth spans a
+  # comparable displacement.
+  growth_ms: 7.5
   inertial_mass_scaling: true
 
 validation:                    # SPEC §1 large direct shear test on granite (config/runs/validation_*.yaml)

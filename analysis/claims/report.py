@@ -81,9 +81,8 @@ def render_md(report: dict, profile: str, commit: str) -> str:
     pr = report.get("protocol", {})
     ens = report.get("ensemble", {})
     on = report.get("onset", {})
-    growth = _rng(pr.get("growth_steps"), "{:.0f}") + " steps"
-    if pr.get("growth_duration_s"):
-        growth += f" ({_rng([x * 1e3 for x in pr['growth_duration_s']], '{:.3g}')} ms)"
+    gd = pr.get("growth_duration_s")
+    growth = _rng([x * 1e3 for x in gd], "{:.3g}") + " ms" if gd else "–"
     L = [f"# Claims of the paper, checked on profile `{profile}`", "",
          f"Commit `{commit}`. **Protocol:** shear velocity {_rng(pr.get('shear_velocity_mm_s'))} mm/s, inertial "
          f"number (median) {_rng(pr.get('inertial_number_median'), '{:.2g}')}, stiffness scale "

@@ -151,7 +151,6 @@ def protocol(runs: list[RunData]) -> dict:
         "shear_velocity_mm_s": rng([r.s.get("shear_velocity_mm_s") for r in runs]),
         "inertial_number_median": rng([(r.s.get("inertial_number") or {}).get("median") for r in runs]),
         "stiffness_scale": rng([r.s.get("stiffness_scale", 1.0) for r in runs]),
-        "growth_steps": rng([r.s.get("growth_steps") for r in runs if r.breakable]),
         "growth_duration_s": rng([r.s.get("growth_duration_s") for r in runs if r.breakable]),
         "seeds": sorted({r.seed for r in runs}),
     }

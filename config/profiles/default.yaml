@@ -12,7 +12,7 @@
 #     with the paper's d_lim = 1 mm the children crush again and the particle count grows
 #     ~8x per mm (q0 = 3.0 MPa, 300 kPa: 31,766 particles by 2.6 mm, on course for hours
 #     for that one run); with 3.2 mm it stops at 4x;
-#   - children grow over 40,000 steps (3 ms, 3 mm of shear at this velocity);
+#   - children grow for 3 ms (about 40,000 steps, 3 mm of shear at this velocity);
 #   - consolidation to an unbalanced-force ratio of 1e-2 instead of 1e-5 (the compaction is
 #     the paper profile's: friction 0.25, 500 mm/s);
 #   - a smaller validation box (300 x 300 x 180 mm instead of 500 x 500 x 300) at 500 mm/s;
@@ -58,14 +58,15 @@ validation:
     servo: {max_velocity_mm_s: 500}
     shear: {velocity_mm_s: 500, local_damping: 0.7}
 
-# Growth: 40,000 steps (3 ms) is 3 mm of shear at 1000 mm/s. At 500 mm/s on the paper's
-# box (docs/crushing_results.md, "Growth duration against shear rate") 10,000 steps set
-# off a cascade and 100,000 left ~5 % of the solid volume missing for 3.75 mm; with only
-# the originals crushing the cascade cannot happen. 3 ms is kept from the 250 mm/s profile;
-# at 1000 mm/s it spans 3 mm of shear with the children's volume partly missing, and no
-# growth duration has been shown converged at this rate (20,000 steps crushed the originals
-# faster: 3,602 by 4.4 mm against 3,184 by 5.3 mm, q0 = 3.0 MPa, 300 kPa).
-crushing: {growth_steps: 40000, d_lim_mm: 3.2}
+# Growth: 3 ms (about 40,000 steps at dt 7.53e-8 s) is 3 mm of shear at 1000 mm/s. At
+# 500 mm/s on the paper's box (docs/crushing_results.md, "Growth duration against shear
+# rate") 0.75 ms (10,000 steps) set off a cascade and 7.5 ms (100,000) left ~5 % of the
+# solid volume missing for 3.75 mm; with only the originals crushing the cascade cannot
+# happen. 3 ms is kept from the 250 mm/s profile; at 1000 mm/s it spans 3 mm of shear with
+# the children's volume partly missing, and no growth duration has been shown converged at
+# this rate (1.5 ms = 20,000 steps crushed the originals faster: 3,602 by 4.4 mm against
+# 3,184 by 5.3 mm, q0 = 3.0 MPa, 300 kPa).
+crushing: {growth_ms: 3.0, d_lim_mm: 3.2}
 
 threads: {prepare: 1, shear: 1, validation: 1}
 

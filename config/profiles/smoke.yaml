@@ -43,9 +43,10 @@ validation:
     run: {rebuild_every_steps: 2000}
 
 # The children's growth spans 0.375 mm of shear at this velocity (1000 mm/s), as the
-# paper profile's 100,000 steps do at 50 mm/s: 100,000 x 50/1000. Unscaled, the growth would outlast the test and the
+# paper profile's 7.5 ms do at 50 mm/s: 7.5 ms x 50/1000 (about 5,000 steps at this
+# specimen's dt of 7.53e-8 s). Unscaled, the growth would outlast the test and the
 # breakable specimens would lose most of their solid volume while children grow.
-crushing: {growth_steps: 5000}
+crushing: {growth_ms: 0.375}
 
 threads: {prepare: 1, shear: 1, validation: 1}
 

@@ -14,7 +14,7 @@ shear:
 crushing:
   unbreakable: false
   q0_MPa: 1.5
-  growth_steps: 20000
+  growth_ms: 1.5          # about 20,000 steps at this specimen's dt (7.53e-8 s)
 output:
   series_every_mm: 0.02
   snapshots_mm: [0, 0.1, 0.2]

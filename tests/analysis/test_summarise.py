@@ -38,7 +38,7 @@ def make_result(path, crush=True):
     tau = np.where(u < 5e-3, 2e7 * u, 1e5)                 # peak 1e5 Pa reached at 5 mm
     with h5py.File(path, "w") as f:
         cfg = {"axial_stress_kPa": 200.0, "shear": {"velocity_mm_s": 50.0},
-               "crushing": {"unbreakable": False, "q0_MPa": 3.0, "weibull_modulus": 3.3}}
+               "crushing": {"unbreakable": False, "q0_MPa": 3.0, "weibull_modulus": 3.3, "growth_ms": 7.5}}
         f.attrs.update(format="crushbox.shear_result", format_version=1, config=json.dumps(cfg),
                        seed=7, dt=1e-7, box_width=W, box_height=H)
         s = f.create_group("series")
@@ -104,6 +104,8 @@ def test_summary_numbers(tmp_path):
     assert cr["onset_fraction"] == 0.01 and cr["onset_originals"] == 1
     assert cr["first_event_displacement_m"] == pytest.approx(2e-3) and cr["first_step_events"] == 0
     assert s["stiffness_scale"] == 1.0 and s["inertial_number"]["median"] is not None
+    # the growth duration is the config's crushing.growth_ms, whatever dt
+    assert s["growth_duration_s"] == pytest.approx(7.5e-3) and "growth_steps" not in s
     assert cr["crushed_fraction"] == pytest.approx(2 / 8) and cr["crushed_twice_fraction"] == pytest.approx(1 / 8)
     assert cr["growth_work_J"] == pytest.approx(6e-6)
     assert s["generation_counts"] == [6, 7, 4, 0, 0] and s["size_classes"]["counts"] == [6, 7, 4, 0, 0]

@@ -236,6 +236,8 @@ TEST(ShearConfig, CrushingDefaultsAndSeed) {
   EXPECT_EQ(c.crushing.check_every, 1);
   EXPECT_TRUE(c.crushing.inertial_mass_scaling);
   EXPECT_DOUBLE_EQ(c.crushing.growth_stress_limit, 5.0 * c.axial_stress);
+  EXPECT_DOUBLE_EQ(c.growth_time, 7.5e-3);  // crushing.growth_ms
+  EXPECT_EQ(l.resolved["crushing"]["growth_ms"], 7.5);
   EXPECT_TRUE(parse_shear_config("seed: 3\n", "run.yaml").cfg.unbreakable);
   const LoadedShearConfig again = shear_config_from_json(l.resolved, "resolved");
   EXPECT_EQ(again.resolved, l.resolved);
@@ -250,4 +252,46 @@ TEST(ShearConfigErrors, CrushingKeys) {
   EXPECT_NE(error_of("crushing:\n  q0_MPa: -1\n").find("run.yaml:2: crushing.q0_MPa: must be > 0"), std::string::npos);
   EXPECT_NE(error_of("crushing:\n  growth_ramp: cubic\n").find("crushing.growth_ramp: must be smoothstep or linear"),
             std::string::npos);
+  EXPECT_NE(error_of("crushing:\n  growth_ms: 0\n").find("run.yaml:2: crushing.growth_ms: must be > 0 [ms]"),
+            std::string::npos);
+  // The step count of before 2026-12-18 is refused with what to write instead.
+  const std::string e = error_of("crushing:\n  growth_steps: 100000\n");
+  EXPECT_NE(e.find("run.yaml:2: crushing.growth_steps: no longer a key: use crushing.growth_ms"), std::string::npos)
+      << e;
+}
+
+// crushing.growth_ms is a duration: the shear stage turns it into steps at its own dt.
+// Contacts 4x stiffer halve dt (dt ∝ 1/√k) and double the steps; without inertial-mass
+// scaling dt shrinks again at the start of shear, and the steps follow the final dt.
+TEST(ShearConfig, GrowthStepsFollowTheTimeStep) {
+  EXPECT_EQ(shear::growth_steps_for(7.5e-3, 7.5e-8), 100000);
+  EXPECT_EQ(shear::growth_steps_for(0.375e-3, 7.53411356854439e-08), 4977);  // the smoke profile's
+  EXPECT_EQ(shear::growth_steps_for(1e-12, 7.5e-8), 1);                      // at least one step
+  const double duration = 3e-3;
+  std::int64_t steps[2][2] = {};
+  double dts[2][2] = {};
+  for (int stiff = 0; stiff < 2; ++stiff)
+    for (int scaling = 0; scaling < 2; ++scaling) {
+      const std::string k = stiff ? "2.2e9" : "5.5e8";
+      const LoadedShearConfig l = parse_shear_config(
+          "seed: 2\nbox: {width_mm: 36, height_mm: 24}\ncontact: {kn_N_m: " + k + ", ks_N_m: " + k +
+              "}\ncrushing: {unbreakable: false, growth_ms: 3.0, inertial_mass_scaling: " +
+              (scaling ? "true" : "false") + "}\n",
+          "run.yaml");
+      shear::Apparatus a(l.cfg);
+      a.generate_specimen();  // sets dt from the stiffness and the smallest particle
+      const double dt_prepare = a.sim.params.dt;
+      a.begin_shear();
+      const double dt = a.sim.params.dt;
+      if (scaling) EXPECT_EQ(dt, dt_prepare);
+      else EXPECT_LT(dt, 0.5 * dt_prepare);
+      steps[stiff][scaling] = a.fragmentation.params.growth_steps;
+      dts[stiff][scaling] = dt;
+      EXPECT_NEAR(static_cast<double>(steps[stiff][scaling]), duration / dt, 0.5 + 1e-9)
+          << "kn " << k << ", inertial_mass_scaling " << scaling;
+    }
+  for (int scaling = 0; scaling < 2; ++scaling) {
+    EXPECT_NEAR(dts[1][scaling], 0.5 * dts[0][scaling], 1e-12 * dts[0][scaling]);
+    EXPECT_NEAR(static_cast<double>(steps[1][scaling]), 2.0 * static_cast<double>(steps[0][scaling]), 1.0);
+  }
 }

@@ -94,7 +94,7 @@ properties:
       d_lim_mm: {type: number, exclusiveMinimum: 0}
       deterministic: {type: boolean}
       check_every_steps: {type: integer, minimum: 1}
-      growth_steps: {type: integer, minimum: 1}
+      growth_ms: {type: number, exclusiveMinimum: 0}
       growth_ramp: {type: string, enum: [smoothstep, linear]}
       growth_pause_stress_ratio: {type: number, exclusiveMinimum: 0}
       inertial_mass_scaling: {type: boolean}

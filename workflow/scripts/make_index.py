@@ -189,9 +189,8 @@ def protocol_line(claims_json: str | None) -> str:
         if not x:
             return "–"
         return fmt.format(x[0]) if x[0] == x[1] else f"{fmt.format(x[0])}–{fmt.format(x[1])}"
-    growth = rng(pr.get("growth_steps"), "{:.0f}") + " steps"
-    if pr.get("growth_duration_s"):
-        growth += f" ({rng([v * 1e3 for v in pr['growth_duration_s']], '{:.3g}')} ms)"
+    gd = pr.get("growth_duration_s")
+    growth = rng([v * 1e3 for v in gd], "{:.3g}") + " ms" if gd else "–"
     return (f'<p class="proto"><b>Protocol:</b> shear velocity {rng(pr.get("shear_velocity_mm_s"))} mm/s, '
             f'inertial number (median) {rng(pr.get("inertial_number_median"), "{:.2g}")}, stiffness scale '
             f'{rng(pr.get("stiffness_scale"))}, growth {html.escape(growth)}, seeds '

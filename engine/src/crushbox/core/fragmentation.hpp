@@ -33,7 +33,9 @@ struct CrushParams {
   StrengthParams strength;              // q0 [Pa], m, d0 [m], deterministic
   double d_lim = 1.0e-3;                // no crushing at d ≤ d_lim [m]
   std::int64_t check_every = 1;         // steps between crush checks
-  std::int64_t growth_steps = 100000;   // growth steps of the radius ramp of the children
+  // Steps of the children's radius ramp. Configured as a duration (crushing.growth_ms) and
+  // turned into steps at the shear stage's dt by shear::growth_steps_for (begin_shear).
+  std::int64_t growth_steps = 100000;
   double growth_stress_limit = 1e300;   // a child grows only while its mean stress ≤ this [Pa]
   GrowthRamp ramp = GrowthRamp::smoothstep;
   // Each child keeps its parent's inertial mass (mass_scale × 4): the original particles

@@ -21,9 +21,14 @@ using json = nlohmann::ordered_json;
 
 using namespace yaml_checked;
 
+// A key that is no longer read, and what to write instead.
+struct Retired {
+  std::string key, hint;
+};
+
 class MapView {
  public:
-  MapView(const Ctx& c, const Value& v, std::vector<std::string> allowed)
+  MapView(const Ctx& c, const Value& v, std::vector<std::string> allowed, const std::vector<Retired>& retired = {})
       : c_(c), self_(v), allowed_(std::move(allowed)) {
     if (v.node.IsNull()) return;  // an empty section: all defaults
     if (!v.node.IsMap()) c.fail(v.mark, v.path, "expected a mapping (key: value lines), got " + describe(v.node));
@@ -32,6 +37,8 @@ class MapView {
       if (!key.IsScalar()) c.fail(key.Mark(), v.path, "keys must be plain names");
       const std::string name = key.Scalar();
       if (std::find(allowed_.begin(), allowed_.end(), name) == allowed_.end()) {
+        for (const Retired& r : retired)
+          if (r.key == name) c.fail(key.Mark(), join(v.path, name), "no longer a key: " + r.hint);
         std::string list;
         for (const auto& a : allowed_) list += (list.empty() ? "" : ", ") + a;
         c.fail(key.Mark(), join(v.path, name), "unknown key (allowed here: " + list + ")");
@@ -286,8 +293,10 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
   // crushing
   const MapView cr(c, section(top, "crushing"),
                    {"unbreakable", "q0_MPa", "weibull_modulus", "d0_mm", "d_lim_mm", "deterministic", "seed",
-                    "check_every_steps", "growth_steps", "growth_ramp", "growth_pause_stress_ratio",
-                    "inertial_mass_scaling"});
+                    "check_every_steps", "growth_ms", "growth_ramp", "growth_pause_stress_ratio",
+                    "inertial_mass_scaling"},
+                   {{"growth_steps", "use crushing.growth_ms, the growth duration in milliseconds of simulated time "
+                                     "(steps x dt; e.g. 100000 steps at dt 7.5e-8 s = 7.5 ms; docs/shear.md)"}});
   auto flag = [&](const MapView& m, const char* key, bool def) {
     const Value* v = m.find(key);
     return v && !v->node.IsNull() ? as_bool(c, *v) : def;
@@ -310,8 +319,9 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
   }
   crp.check_every = cr.integer("check_every_steps", 1);
   check(c, cr, "check_every_steps", crp.check_every >= 1, "must be >= 1");
-  crp.growth_steps = cr.integer("growth_steps", 100000);
-  check(c, cr, "growth_steps", crp.growth_steps >= 1, "must be >= 1");
+  const double growth_ms = cr.number("growth_ms", 7.5);
+  check(c, cr, "growth_ms", growth_ms > 0.0, "must be > 0 [ms]");
+  cfg.growth_time = growth_ms * 1e-3;
   const double pause = cr.number("growth_pause_stress_ratio", 5.0);
   check(c, cr, "growth_pause_stress_ratio", pause > 0.0, "must be > 0 (multiple of axial_stress_kPa)");
   crp.growth_stress_limit = pause * cfg.axial_stress;
@@ -405,7 +415,7 @@ shear::ShearConfig build(const YAML::Node& root, const Ctx& c, json& out) {
                      {"deterministic", crp.strength.deterministic},
                      {"seed", crp.seed},
                      {"check_every_steps", crp.check_every},
-                     {"growth_steps", crp.growth_steps},
+                     {"growth_ms", growth_ms},
                      {"growth_ramp", ramp},
                      {"growth_pause_stress_ratio", pause},
                      {"inertial_mass_scaling", crp.inertial_mass_scaling}};

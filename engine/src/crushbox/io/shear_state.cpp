@@ -345,7 +345,7 @@ void write_shear_state(h5::Group& root, const Apparatus& a, const json& config,
   st.set_attr("damping_work", a.damping_work);
   st.set_attr("shear_start_mass", a.shear_start_mass);
   st.set_attr("shear_start_volume", a.shear_start_volume);
-  st.set_attr("growth_steps", a.fragmentation.params.growth_steps);  // after any dt rescaling
+  st.set_attr("growth_steps", a.fragmentation.params.growth_steps);  // derived at the shear stage's dt
   write_crush_events(st, "crush_table", a.fragmentation.events);
   {
     h5::Group gg = st.create_group("growing");
@@ -558,7 +558,9 @@ void read_state(const std::string& path, const h5::Group& root, Apparatus& a) {
   a.shear_start_volume = st.has_attr("shear_start_volume") ? st.attr_double("shear_start_volume") : 0.0;
   a.fragmentation = Fragmentation{};
   a.fragmentation.params = a.cfg.crushing;
-  if (st.has_attr("growth_steps")) a.fragmentation.params.growth_steps = st.attr_int64("growth_steps");
+  // The saved count (derived when the shear began) keeps a resume byte-identical.
+  a.fragmentation.params.growth_steps = st.has_attr("growth_steps") ? st.attr_int64("growth_steps")
+                                                                  : growth_steps_for(a.cfg.growth_time, sim.params.dt);
   a.fragmentation.events = read_crush_events(st, "crush_table");
   if (st.has("growing")) {
     const h5::Group gg = st.group("growing");

@@ -444,11 +444,13 @@ void Apparatus::begin_shear() {
     const double ratio = generation_diameter(d0, g) / d0;
     const double shrink = ratio * std::sqrt(ratio);
     sim.params.dt *= shrink;
-    // The growth ramp is a duration: the same time at the smaller step, or the siblings
-    // would part 1/shrink times faster (and, measured, blow the smoke specimen up).
-    fragmentation.params.growth_steps =
-        std::max<std::int64_t>(1, std::llround(static_cast<double>(cfg.crushing.growth_steps) / shrink));
   }
+  // From the final dt: the growth lasts cfg.growth_time whatever the time step.
+  fragmentation.params.growth_steps = growth_steps_for(cfg.growth_time, sim.params.dt);
+}
+
+std::int64_t growth_steps_for(double duration, double dt) {
+  return std::max<std::int64_t>(1, std::llround(duration / dt));
 }
 
 std::string Apparatus::instability() const {

@@ -30,6 +30,10 @@ const char* wall_name(int w);
 enum class Stage : int { compress = 0, consolidate = 1, consolidated = 2, shear = 3, done = 4 };
 const char* stage_name(Stage s);
 
+// Steps of the children's growth ramp that last `duration` [s] at time step `dt` [s]:
+// round(duration / dt), at least 1. The one place the duration becomes a step count.
+std::int64_t growth_steps_for(double duration, double dt);
+
 // One row of the measured series.
 struct SeriesRow {
   std::int64_t step = 0;

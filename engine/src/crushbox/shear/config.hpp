@@ -84,6 +84,10 @@ struct ShearConfig {
   // crushing (SPEC §2.2–2.3), in the shear stage only
   bool unbreakable = true;
   CrushParams crushing;               // its seed defaults to `seed` (resolved at load)
+  // Duration of the children's radius growth [s] (crushing.growth_ms): simulated time, so
+  // the siblings' overlap is released at the same pace whatever dt, stiffness or shear rate.
+  // begin_shear() derives crushing.growth_steps from it at the shear stage's final dt.
+  double growth_time = 7.5e-3;
 
   // output
   double series_every = 5e-5;         // shear displacement between series rows [m]
