@@ -228,6 +228,14 @@ def crushed_fraction(event_generation: np.ndarray, original_count: int) -> float
     return float(np.count_nonzero(np.asarray(event_generation) == 0)) / original_count
 
 
+def crushed_fraction_by(event_u: np.ndarray, event_generation: np.ndarray, original_count: int,
+                        u: float) -> float:
+    """Fraction [-] of the originals crushed by shear displacement u [m] (events at u or
+    before it; u is matched to a relative 1e-9 so that a snapshot's own events count)."""
+    before = np.asarray(event_u, dtype=float) <= u * (1.0 + 1e-9) + 1e-15
+    return crushed_fraction(np.asarray(event_generation)[before], original_count)
+
+
 def crushed_twice_fraction(parent_id: np.ndarray, child_ids: np.ndarray,
                            event_generation: np.ndarray, original_count: int) -> float:
     """Fraction [-] of the original particles crushed twice: originals at least one of
@@ -401,4 +409,29 @@ def crush_spatial_distribution(position: np.ndarray, event_u: np.ndarray, width:
         out[k] = float(mask.mean())
         out["uniform_" + k] = float(np.mean(np.interp(event_u, grid, [p[k] for p in uni])))
     out["enrichment_either"] = out["either"] / out["uniform_either"]
+    return out
+
+
+def start_of_shear(u: np.ndarray, tau: np.ndarray, sigma: float, event_u: np.ndarray,
+                   event_generation: np.ndarray, event_position: np.ndarray, width: float,
+                   split_z: float, band: float, stress_window: float = 0.1e-3,
+                   crush_window: float = 0.5e-3) -> dict:
+    """How the shear starts (issue 16, "A smooth start"): the largest tau/sigma [-] of the
+    series rows up to stress_window [m] (an impulsive start overshoots the later peak there),
+    and of the originals' crushes up to crush_window [m] the count and the share at the upper
+    box's trailing wall (centre above split_z [m] and within band [m] of x = -width/2 + u),
+    with the share uniformly spread crushes would have there (band/width of the upper half)."""
+    u = np.asarray(u, dtype=float)
+    early = u <= stress_window
+    out = {"stress_window_m": stress_window, "crush_window_m": crush_window,
+           "max_ratio_in_window": float(np.max(np.asarray(tau)[early]) / sigma) if np.any(early) else None}
+    eu = np.asarray(event_u, dtype=float)
+    pos = np.asarray(event_position, dtype=float).reshape(-1, 3)
+    pick = (eu <= crush_window) & (np.asarray(event_generation) == 0)
+    n = int(np.count_nonzero(pick))
+    at_wall = (pos[pick, 2] > split_z) & (pos[pick, 0] < -0.5 * width + eu[pick] + band)
+    out.update({"crushes_in_window": n, "band_m": band,
+                "trailing_wall_share": float(at_wall.mean()) if n else None,
+                "uniform_trailing_wall_share": None if not n else float(
+                    np.mean(pos[pick, 2] > split_z) * band / width)})
     return out

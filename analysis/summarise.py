@@ -148,6 +148,7 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "q0_MPa": None if r.unbreakable else _f(crushing["q0_MPa"]),
         "weibull_modulus": _f(crushing.get("weibull_modulus", 3.3)),
         "shear_velocity_mm_s": _f(r.config.get("shear", {}).get("velocity_mm_s")),
+        "shear_ramp_mm": _f(r.config.get("shear", {}).get("ramp_mm", 0.0)),
         # The protocol the claims page states: stiffness scale (1 where the engine has no such
         # key) and the children's growth duration, crushing.growth_ms (None in results of
         # before 2026-12-18, whose configs gave a step count).
@@ -177,6 +178,12 @@ def summarise(r: ShearResult, params: dict) -> dict:
             "later_onset_displacement_m": _f(metrics.later_crushing_onset(
                 ev["shear_displacement"], ev["step"], first_step)),
             "crushed_fraction": metrics.crushed_fraction(ev["generation"], n0),
+            # at each snapshot's target displacement (the paper's 8.8 and 17.6 mm by default)
+            "crushed_fraction_by": [
+                {"displacement_m": _f(sn.target_displacement),
+                 "fraction": metrics.crushed_fraction_by(ev["shear_displacement"], ev["generation"], n0,
+                                                         sn.target_displacement)}
+                for sn in r.snapshots],
             "crushed_twice_fraction": metrics.crushed_twice_fraction(
                 ev["parent_id"], ev["child_ids"], ev["generation"], n0),
             "children_can_crush": (None if r.unbreakable or initial is None else metrics.children_can_crush(
@@ -196,6 +203,8 @@ def summarise(r: ShearResult, params: dict) -> dict:
             ev["position"], ev["shear_displacement"], r.box_width, r.box_height / 2, u,
             np.asarray(s["height"], dtype=float), params["diagonal_band_mm"] * 1e-3,
             params["shear_band_mm"] * 1e-3),
+        "start": metrics.start_of_shear(u, tau, sigma, ev["shear_displacement"], ev["generation"], ev["position"],
+                                        r.box_width, r.box_height / 2, params["trailing_wall_band_mm"] * 1e-3),
         "servo": {k: v if isinstance(v, int) else _f(v) for k, v in r.servo.items()},
         "inertial_number": _inertial(s),
         # Solid volume after / before shear: fragments conserve volume once grown (SPEC §2.3).

@@ -31,7 +31,7 @@ def test_key_list_is_the_engines():
     assert p.returncode == 0, p.stderr
 
 
-@pytest.mark.parametrize("profile", [(), ("smoke",), ("default",)])
+@pytest.mark.parametrize("profile", [(), ("smoke",), ("default",), ("study_scatter",), ("study_start",)])
 def test_the_profiles_use_only_engine_keys(profile):
     assert plan(*profile).engine_key_errors(KEYS) == []
 

@@ -148,3 +148,41 @@ def test_main_seeds_default_to_seed_and_a_second_seed_adds_a_matrix():
     assert smoke.main_seeds() == [1, 2]
     assert len([e for e in smoke.runs if e["kind"] == "ensemble"]) == 24
     assert Plan(load("default")).main_seeds() == [1]
+
+
+def test_variants_share_the_specimens_and_alias_the_identical_run():
+    cfg = load("study_start")
+    plan = Plan(cfg)
+    var = [e for e in plan.runs if e["kind"] == "variant"]
+    assert [e["name"] for e in var] == [f"start0_q5.50_s300_seed{n}" for n in (1, 2, 3)]
+    main = {e["seed"]: e for e in plan.runs if e["kind"] in ("main", "ensemble")}
+    for e in var:
+        assert e["state"] == main[e["seed"]]["state"]               # same specimen, no new prepare
+        assert e["config"]["shear"]["ramp_mm"] == 0
+        assert e["config"]["crushing"]["q0_MPa"] == 5.5
+        assert {k: v for k, v in e["config"].items() if k not in ("shear", "description")} == \
+            {k: v for k, v in main[e["seed"]]["config"].items() if k not in ("shear", "description")}
+    assert len(plan.states) == 3
+    assert plan.variant_summaries("start0") == [e["summary"] for e in var]
+    assert len(plan.variant_summaries("ensemble")) == 3
+    with pytest.raises(ValueError, match="not a variant"):
+        plan.variant_summaries("start9")
+    # a variant that changes nothing is the main run itself (an alias, not a second run)
+    cfg2 = copy.deepcopy(cfg)
+    cfg2["variants"]["same"] = {"shear": {"ramp_mm": 0.5}}
+    plan2 = Plan(cfg2)
+    same = [e for e in plan2.runs if e.get("variant") == "same"]
+    assert all(e["alias_of"] == main[e["seed"]]["name"] for e in same)
+    assert plan2.variant_summaries("same") == [main[n]["summary"] for n in (1, 2, 3)]
+
+
+def test_variant_crushing_keys_skip_unbreakable_runs_and_typos_are_named():
+    cfg = load("study_scatter")
+    plan = Plan(cfg)
+    unb = [e for e in plan.runs if e.get("variant") == "start0" and e["group"] == "unbreakable"]
+    assert len(unb) == 5 and all("crushing" not in e["config"] for e in unb)
+    cfg["variants"]["start0"]["shear"]["ramp_m"] = 0
+    import json
+    keys = json.loads((REPO / "workflow" / "schemas" / "engine_keys.json").read_text())
+    errs = Plan(cfg).engine_key_errors(keys)
+    assert any(e.startswith("variants.start0.shear.ramp_m:") for e in errs)

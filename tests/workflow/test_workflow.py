@@ -73,6 +73,17 @@ def test_overlay_dry_run(profile):
     assert c["index"] == 1 and c["claims"] == 1
 
 
+@pytest.mark.parametrize("profile, shears", [("study_scatter", 30), ("study_start", 6)])
+def test_protocol_study_dry_run(profile, shears):
+    """A protocol study plans its prepares, shears and tables, and nothing of the figures."""
+    r = snakemake("-n", "--forceall", "--cores", "2", "--quiet", "rules", "--configfile",
+                  f"config/profiles/{profile}.yaml", "--config", f"profile=dryrun_{profile}", "--", "protocol")
+    assert r.returncode == 0, r.stdout + r.stderr
+    c = job_counts(r.stdout + r.stderr)
+    assert c["shear"] == shears and c["protocol_compare"] == 1
+    assert "claims" not in c and "manifest" not in c
+
+
 def test_lint_clean_but_for_software_deployment():
     """Every lint but one is fixed; the one left asks for a conda env or container per rule,
     which this project does not use (its software comes from Debian packages, scripts/run.sh)."""

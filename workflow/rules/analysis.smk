@@ -77,3 +77,51 @@ rule parameters:
     shell:
         "{params.py} {input.script} --profile {params.profile} --runs-json {params.runs:q} --docs {input.docs}"
         " -o {output} > {log} 2>&1"
+
+
+
+rule protocol_table:
+    # The seed-ensemble table of a protocol study (config/profiles/study_*.yaml,
+    # docs/protocol.md): mean, sd and standard error over the seeds of every measure.
+    input:
+        summaries=protocol_summaries,
+        module="analysis/protocol.py",
+    output:
+        csv=f"{P}/protocol/{{table}}.csv",
+        md=f"{P}/protocol/{{table}}.md",
+    wildcard_constraints:
+        table="[a-z][a-z0-9]*",
+    params:
+        py=sys.executable,
+        title=lambda w: f"{config['profile']}: {w.table}",
+    log:
+        f"{P}/logs/protocol/{{table}}.log",
+    shell:
+        "{params.py} -m analysis.protocol table {input.summaries} -o {output.csv} --md {output.md}"
+        " --title {params.title:q} > {log} 2>&1"
+
+
+rule protocol_compare:
+    # The ensemble test between two tables of the study (`compare` in the profile).
+    input:
+        a=f"{P}/protocol/{{a}}.csv",
+        b=f"{P}/protocol/{{b}}.csv",
+        module="analysis/protocol.py",
+    output:
+        f"{P}/protocol/{{b}}_vs_{{a}}.md",
+    wildcard_constraints:
+        a="[a-z][a-z0-9]*",
+        b="[a-z][a-z0-9]*",
+    params:
+        py=sys.executable,
+    log:
+        f"{P}/logs/protocol/{{b}}_vs_{{a}}.log",
+    shell:
+        "{params.py} -m analysis.protocol compare {input.a} {input.b} --names {wildcards.a} {wildcards.b}"
+        " -o {output} > {log} 2>&1"
+
+
+rule protocol:
+    # Target of a protocol study profile: every table and comparison.
+    input:
+        protocol_outputs(),

@@ -55,3 +55,19 @@ def figure_extra_args(wildcards, input):
 def claims_modules():
     """The claims package and the modules it reads (an edit reruns the claims)."""
     return sorted(glob.glob("analysis/claims/*.py")) + ["analysis/config.py", "analysis/metrics.py"]
+
+
+
+def protocol_summaries(wildcards):
+    """The summaries of one protocol table (analysis/protocol.py): `ensemble` or a variant."""
+    try:
+        return PLAN.variant_summaries(wildcards.table)
+    except ValueError as e:
+        raise WorkflowError(str(e))
+
+
+def protocol_outputs():
+    """Every table of the profile's protocol study and every comparison it lists."""
+    tables = ["ensemble"] + list(config.get("variants") or {})
+    out = [f"{P}/protocol/{t}.{ext}" for t in tables for ext in ("csv", "md")]
+    return out + [f"{P}/protocol/{b}_vs_{a}.md" for a, b in config.get("compare", [])]

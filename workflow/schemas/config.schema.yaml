@@ -165,12 +165,30 @@ properties:
       kinds:
         type: array
         uniqueItems: true
-        items: {enum: [main, ensemble, validation, rate, seed, scaling]}
+        items: {enum: [main, ensemble, validation, rate, seed, scaling, variant]}
       runs:
         description: run names to export instead of every run of `kinds`
         type: array
         uniqueItems: true
         items: {type: string}
+  variants:
+    description: >-
+      protocol studies (docs/protocol.md): the main matrix of every seed again per variant, with
+      these engine keys on top (only keys that leave the specimen unchanged); tables by the rule
+      protocol_table
+    type: object
+    propertyNames: {pattern: "^[a-z][a-z0-9]*$"}
+    additionalProperties:
+      type: object
+      propertyNames: {enum: [shear, crushing, output]}
+  compare:
+    description: pairs of protocol tables (a variant's name or `ensemble`) for the ensemble test, B against A
+    type: array
+    items:
+      type: array
+      minItems: 2
+      maxItems: 2
+      items: {type: string, pattern: "^[a-z][a-z0-9]*$"}
   fragments:
     description: arguments of `crushbox fragments` for Fig. 6
     type: object

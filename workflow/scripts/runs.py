@@ -15,6 +15,9 @@ Names (docs/workflow.md):
            rate_{group}_s{sigma}_x{factor}      kind rate (factor 1 = the main run, if any)
            scaling_{group}_s{sigma}_off         kind scaling (on = the main run, if any)
            seed{n}_{group}_s{sigma}             kind seed (main seed = the main run, if any)
+           {variant}_{group}_s{sigma}_seed{n}   kind variant: the main matrix of every seed with
+                                                the engine keys of variants.{variant} (shear,
+                                                crushing, output: the specimens are shared)
 A manifest entry whose run is the same simulation as a main run points at the main run's
 files ("alias_of"); only distinct simulations are run.
 """
@@ -136,6 +139,27 @@ class Plan:
             "state": state, "config": cfg,
         }
 
+    def _variant_entry(self, vname: str, over: dict, group: str, sigma, seed: int) -> dict:
+        """A main-matrix run with a study's engine keys on top (protocol studies, docs/protocol.md);
+        crushing keys are left out of unbreakable runs."""
+        e = self._shear_entry(f"{vname}_{group}_s{_stress(sigma)}_seed{seed}", "variant", group, sigma, seed)
+        keys = {k: v for k, v in over.items() if k != "crushing" or group_q0(group) is not None}
+        e["config"] = deep_merge(e["config"], keys)
+        v = float(e["config"].get("shear", {}).get("velocity_mm_s", 50.0))
+        e["velocity_factor"] = v / e["shear_velocity_mm_s"]
+        e["shear_velocity_mm_s"] = v
+        e["variant"] = vname
+        return e
+
+    def variant_summaries(self, table: str) -> list[str]:
+        """Summaries of one protocol table: `ensemble` = the main matrix of every seed (kinds main
+        and ensemble), else the runs of variants.<table> (aliases resolved)."""
+        if table == "ensemble":
+            return [e["summary"] for e in self.runs if e["kind"] in ("main", "ensemble")]
+        if table not in (self.config.get("variants") or {}):
+            raise ValueError(f"protocol table {table!r}: not 'ensemble' and not a variant of profile {self.profile}")
+        return [e["summary"] for e in self.runs if e.get("variant") == table]
+
     def _add(self, entry: dict, alias_of: str | None = None) -> None:
         run = alias_of or entry["name"]
         entry["alias_of"] = alias_of
@@ -179,6 +203,13 @@ class Plan:
                            "shear_velocity_mm_s": float(cfg.get("shear", {}).get("velocity_mm_s", 50.0)),
                            "velocity_factor": 1.0, "inertial_mass_scaling": None,
                            "state": name, "config": cfg})
+
+        for vname, over in (c.get("variants") or {}).items():
+            for n in seeds:
+                for sigma in c["main"]["axial_stresses_kPa"]:
+                    for group in c["main"]["groups"]:
+                        e = self._variant_entry(vname, over, group, sigma, n)
+                        self._add(e, alias(group, sigma, n, e))
 
         r = c.get("rate", {})
         if r.get("enabled", False):
@@ -238,6 +269,8 @@ class Plan:
             if isinstance(c.get(section), dict) and "run" in c[section]:
                 errors += unknown_keys(c[section]["run"], keys, f"{section}.run")
         errors += unknown_keys(c.get("crushing", {}), keys["crushing"], "crushing")
+        for vname, over in (c.get("variants") or {}).items():
+            errors += unknown_keys(over, keys, f"variants.{vname}")
         if errors:
             return errors
         for name, cfg in list(self.states.items()) + [(e["name"], e["config"]) for e in self.simulations()]:

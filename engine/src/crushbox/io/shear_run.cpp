@@ -42,6 +42,12 @@ class Progress {
     const auto now = Clock::now();
     const std::int64_t step = a.sim.step_count();
     fraction = std::clamp(fraction, 0.0, 1.0);
+    // Each stage counts its own fraction from 0: a log gets its lines again from the start.
+    if (static_cast<int>(a.stage) != stage_) {
+      stage_ = static_cast<int>(a.stage);
+      started_ = false;
+      next_percent_ = 0.0;
+    }
     // The time left is extrapolated from this process's progress only: a resumed run
     // starts at fraction frac0_ > 0, not at 0.
     if (!started_) { t0_ = last_ = now; last_step_ = step; frac0_ = fraction; started_ = true; }
@@ -79,6 +85,7 @@ class Progress {
   bool tty_;
   double every_, next_percent_ = 0.0, rate_ = 0.0, frac0_ = 0.0;
   bool started_ = false;
+  int stage_ = -1;
   Clock::time_point t0_, last_;
   std::int64_t last_step_ = 0;
 };

@@ -1,0 +1,43 @@
+# Protocol study 1 (issue 16, docs/protocol.md "Seed scatter"): the yardstick. Five
+# independent specimens of the paper's specimen (88 x 88 x 56 mm, 3,611 spheres of 5 mm,
+# porosity 0.455) at 250 kPa, sheared unbreakable and at q0 = 5.5 MPa to 17.6 mm, with the
+# smooth start. Departures from the paper profile, all declared and each the subject of a
+# later study of docs/protocol.md: 200 mm/s (I ~ 2e-3), contact stiffness x 0.1, children
+# grow over 1.5 ms (0.3 mm of shear), only the originals crush (d_lim 3.2 mm). Consolidation
+# is the paper's (UFR 1e-5): at this stiffness it costs 560,000 steps, 9 % more than 1e-4.
+#   snakemake --cores 2 --configfile config/profiles/study_scatter.yaml -- results/study_scatter/protocol/ensemble.csv
+profile: study_scatter
+description: >-
+  Protocol study 1, seed scatter: paper specimen at 250 kPa, unbreakable and q0 5.5 MPa,
+  5 seeds, 200 mm/s after a 0.5 mm smooth start, stiffness x0.1, growth 1.5 ms, d_lim 3.2 mm,
+  UFR 1e-5.
+
+main:
+  groups: [unbreakable, q5.50]
+  axial_stresses_kPa: [250]
+  seeds: [1, 2, 3, 4, 5]
+  run:
+    contact: {stiffness_scale: 0.1}
+    # dilation at 200 mm/s needs more than the default 100 mm/s cap (docs/shear.md, servo)
+    servo: {max_velocity_mm_s: 200}
+    shear: {velocity_mm_s: 200, ramp_mm: 0.5, local_damping: 0.7}
+
+crushing: {growth_ms: 1.5, d_lim_mm: 3.2}
+threads: {prepare: 1, shear: 1, validation: 1}
+validation: {enabled: false}
+rate: {enabled: false}
+scaling: {enabled: false}
+seeds: {enabled: false}
+vtk: {enabled: false}
+
+# The start of shear at this rate (docs/protocol.md, "A smooth start"): the first 1 mm of
+# every seed's q0 5.5 and unbreakable specimens again, without and with the 0.5 mm ramp,
+# rows every 0.005 mm.
+variants:
+  start0:
+    shear: {ramp_mm: 0, displacement_mm: 1.0}
+    output: {series_every_mm: 0.005, snapshots_mm: [0, 0.5, 1.0]}
+  start05:
+    shear: {ramp_mm: 0.5, displacement_mm: 1.0}
+    output: {series_every_mm: 0.005, snapshots_mm: [0, 0.5, 1.0]}
+compare: [[start0, start05]]
