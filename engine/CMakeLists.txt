@@ -10,7 +10,8 @@ add_library(crushbox_core
 target_include_directories(crushbox_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(crushbox_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)
 
-# I/O: HDF5 (C API behind RAII), YAML scenes, LAMMPS data files.
+# I/O: file formats only: HDF5 (C API behind RAII), YAML scenes and run configs, LAMMPS
+# data files, shear state and result files.
 file(GLOB CRUSHBOX_IO_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/crushbox/io/*.cpp)
 # The git commit in every output file is stamped at build time (cmake/commit_stamp.cmake):
 # a configure-time value went stale when commits were built without reconfiguring.
@@ -26,7 +27,13 @@ target_include_directories(crushbox_io PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gener
 target_link_libraries(crushbox_io PUBLIC crushbox_core HDF5::HDF5 yaml-cpp nlohmann_json::nlohmann_json)
 target_compile_definitions(crushbox_io PUBLIC CRUSHBOX_VERSION="${PROJECT_VERSION}")
 
+# The run drivers (run/): the shear stages' loop with checkpoints, progress and instability
+# stop, and the scene run; they step the simulation and hand its state to io/ to store.
+file(GLOB CRUSHBOX_RUN_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/crushbox/run/*.cpp)
+add_library(crushbox_run ${CRUSHBOX_RUN_SOURCES})
+target_link_libraries(crushbox_run PUBLIC crushbox_io)
+
 # The command-line tool: one file per subcommand.
 file(GLOB CRUSHBOX_APP_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
 add_executable(crushbox ${CRUSHBOX_APP_SOURCES})
-target_link_libraries(crushbox PRIVATE crushbox_io CLI11::CLI11)
+target_link_libraries(crushbox PRIVATE crushbox_run CLI11::CLI11)

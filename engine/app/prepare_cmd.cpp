@@ -12,7 +12,8 @@ std::function<int()> add_prepare_command(CLI::App& app) {
   add_shear_common_options(sub, *args);
   return [sub, args]() {
     if (!sub->parsed()) return -1;
-    return run_shear_command("prepare", *args, [](const LoadedShearConfig& c, const ShearRunOptions& o) { run_prepare(c, o); });
+    return run_shear_command("prepare", *args,
+                             [](const LoadedShearConfig& c, const run::ShearRunOptions& o) { run::run_prepare(c, o); });
   };
 }
 

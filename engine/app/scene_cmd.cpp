@@ -8,7 +8,7 @@
 #include <string>
 
 #include "commands.hpp"
-#include "crushbox/io/scene.hpp"
+#include "crushbox/run/scene_run.hpp"
 
 namespace crushbox::app {
 
@@ -42,11 +42,11 @@ int run(const SceneArgs& a) {
   }
   if (a.threads > 0) omp_set_num_threads(a.threads);
 
-  SceneRunOptions opt;
+  run::SceneRunOptions opt;
   opt.provenance = a.provenance;
   opt.threads = a.threads > 0 ? a.threads : omp_get_max_threads();
   try {
-    run_scene(scene, a.out, opt);
+    run::run_scene(scene, a.out, opt);
   } catch (const std::exception& e) {  // run_scene has removed its temporary
     std::cerr << "crushbox scene: " << a.scene << ": run failed: " << e.what() << "\n";
     return 1;

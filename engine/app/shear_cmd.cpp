@@ -13,7 +13,8 @@ std::function<int()> add_shear_command(CLI::App& app) {
   sub->add_option("--state", args->state, "consolidated state from `crushbox prepare`")->required();
   return [sub, args]() {
     if (!sub->parsed()) return -1;
-    return run_shear_command("shear", *args, [](const LoadedShearConfig& c, const ShearRunOptions& o) { run_shear(c, o); });
+    return run_shear_command("shear", *args,
+                             [](const LoadedShearConfig& c, const run::ShearRunOptions& o) { run::run_shear(c, o); });
   };
 }
 

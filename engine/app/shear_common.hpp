@@ -7,7 +7,7 @@
 #include <string>
 
 #include "commands.hpp"
-#include "crushbox/io/shear_run.hpp"
+#include "crushbox/run/shear_run.hpp"
 
 namespace crushbox::app {
 
@@ -44,7 +44,7 @@ int run_shear_command(const char* name, const ShearCmdArgs& a, Body body) {
     return 2;
   }
   if (a.threads > 0) omp_set_num_threads(a.threads);
-  ShearRunOptions opt;
+  run::ShearRunOptions opt;
   opt.config_path = a.config;
   opt.state_path = a.state;
   opt.out_path = a.out;

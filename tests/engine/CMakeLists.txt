@@ -9,8 +9,8 @@ crushbox_test(test_normal_impact)
 crushbox_test(test_oblique_impact)
 crushbox_test(test_rolling)
 crushbox_test(test_neighbour_list)
-# Scenes, HDF5 output and the `crushbox scene` command (runs the built binary).
-crushbox_test(test_scene crushbox_io)
+# Scenes, HDF5 output, the scene run and the `crushbox scene` command (runs the built binary).
+crushbox_test(test_scene crushbox_run)
 target_compile_definitions(test_scene PRIVATE CRUSHBOX_EXE="$<TARGET_FILE:crushbox>"
   CRUSHBOX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_scene crushbox)
@@ -26,6 +26,7 @@ crushbox_test(test_damping)
 # and shared by the shear tests.
 crushbox_test(test_shear_config crushbox_io)
 crushbox_test(test_shear_schedule crushbox_io)
+crushbox_test(test_shear_balances crushbox_io)
 target_compile_definitions(test_shear_config PRIVATE CRUSHBOX_EXE="$<TARGET_FILE:crushbox>"
   CRUSHBOX_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_shear_config crushbox)

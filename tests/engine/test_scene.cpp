@@ -14,6 +14,7 @@
 
 #include "crushbox/io/hdf5.hpp"
 #include "crushbox/io/scene.hpp"
+#include "crushbox/run/scene_run.hpp"
 
 using namespace crushbox;
 namespace fs = std::filesystem;
@@ -445,7 +446,7 @@ TEST(SceneRun, FramesContactsWalls) {
       "  - {position: [0, 0, 0.00249], radius: 0.0025}\n";
   Scene s = parse_scene(text, "t.yaml");
   TempDir dir;
-  run_scene(s, dir / "out.h5");
+  run::run_scene(s, dir / "out.h5");
   EXPECT_EQ(dir.entries(), 1u);
   h5::File f = h5::File::open(dir / "out.h5");
   const h5::Group& root = f.root();
@@ -550,7 +551,7 @@ TEST(SceneRun, FailureMidRunLeavesNothing) {
   Scene s = parse_scene(kMinimal + "periodic: {axes: [x], lo: [-0.01, 0, 0], hi: [0.01, 0, 0]}\n", "t.yaml");
   s.sim.domain.hi0.x() = -0.009;
   TempDir dir;
-  EXPECT_THROW(run_scene(s, dir / "out.h5"), std::runtime_error);
+  EXPECT_THROW(run::run_scene(s, dir / "out.h5"), std::runtime_error);
   EXPECT_EQ(dir.entries(), 0u);
 }
 
@@ -558,7 +559,7 @@ TEST(SceneRun, ReplacesAnExistingOutput) {
   TempDir dir;
   write_text(dir / "out.h5", "old");
   Scene s = parse_scene(kMinimal, "t.yaml");
-  run_scene(s, dir / "out.h5");
+  run::run_scene(s, dir / "out.h5");
   EXPECT_EQ(dir.entries(), 1u);
   EXPECT_EQ(h5::File::open(dir / "out.h5").root().group("frames").children().size(), 3u);
 }

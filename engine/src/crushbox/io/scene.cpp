@@ -433,6 +433,15 @@ void write_scene_header(h5::Group& root, const Scene& scene) {
   g.write("rolling_friction", mur);
 }
 
+void write_scene_provenance(h5::Group& root, int threads) {
+  h5::Group p = root.create_group("provenance");
+  char when[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+  p.set_attr("created_utc", when);
+  p.set_attr("threads", std::int64_t{threads});
+}
+
 void write_frame(h5::Group& frames, std::int64_t index, const Simulation& sim) {
   h5::Group g = frames.create_group(frame_name(index));
   g.set_attr("step", sim.step_count());
@@ -528,34 +537,6 @@ void write_frame(h5::Group& frames, std::int64_t index, const Simulation& sim) {
   wg.write_rows("centre", wc, 3);
   wg.write_rows("force", wf, 3);
   wg.write_rows("moment", wm, 3);
-}
-
-void run_scene(Scene& scene, const std::string& out_path, const SceneRunOptions& opt) {
-  h5::File file = h5::File::create(out_path);
-  h5::Group& root = file.root();
-  write_scene_header(root, scene);
-  if (opt.provenance) {
-    h5::Group p = root.create_group("provenance");
-    char when[32];
-    const std::time_t now = std::time(nullptr);
-    std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-    p.set_attr("created_utc", when);
-    p.set_attr("threads", std::int64_t{opt.threads});
-  }
-  h5::Group frames = root.create_group("frames");
-  Simulation& sim = scene.sim;
-  sim.params.record_contacts = false;  // contact records are needed on output steps only
-  const auto when = output_steps(scene.steps, scene.output_every);
-  for (std::size_t k = 0; k < when.size(); ++k) {
-    const std::int64_t n = when[k] - sim.step_count();
-    if (n > 0) {
-      sim.run(n - 1);
-      sim.record_next_step();
-      sim.step();
-    }
-    write_frame(frames, static_cast<std::int64_t>(k), sim);
-  }
-  file.commit();
 }
 
 }  // namespace crushbox

@@ -1,5 +1,6 @@
 // Hand-written scenes: a YAML file (docs/scene.md lists every key) parsed into a ready
-// Simulation plus run settings, and the run itself with its HDF5 output (docs/hdf5.md).
+// Simulation plus run settings, and the scene's HDF5 output file (docs/hdf5.md). The run
+// itself, which steps the scene and writes its frames, is run/scene_run.
 //
 // Every scene error is a SceneError whose message names the file, the line and the key
 // path, e.g. "scene.yaml:12: particles[3].radius: must be > 0".
@@ -44,19 +45,12 @@ std::vector<std::int64_t> output_steps(std::int64_t steps, std::int64_t output_e
 
 // ---- output (layout in docs/hdf5.md)
 
-struct SceneRunOptions {
-  // Adds a /provenance group with the wall-clock time and thread count. Off by default:
-  // with it the file is no longer byte-identical between runs.
-  bool provenance = false;
-  int threads = 0;  // recorded in /provenance only
-};
-
 // Root attributes, the static wall table and the frame index.
 void write_scene_header(h5::Group& root, const Scene& scene);
+// The /provenance group: the wall-clock time now (UTC) and the thread count. With it the
+// file is no longer byte-identical between runs.
+void write_scene_provenance(h5::Group& root, int threads);
 // One frame group /frames/<index, 6 digits> holding the current state of `sim`.
 void write_frame(h5::Group& frames, std::int64_t index, const Simulation& sim);
-// Runs the scene to the end, writing every frame to `out_path` atomically: nothing is
-// left at `out_path` (nor a temporary) if this throws.
-void run_scene(Scene& scene, const std::string& out_path, const SceneRunOptions& opt = {});
 
 }  // namespace crushbox

@@ -628,41 +628,26 @@ void write_shear_result(h5::Group& root, const Apparatus& a, const json& config)
   write_snapshots(root, a.snapshots);
   write_crush_events(root, "crush_events", a.fragmentation.events);
   {
-    // Balances and the energy bookkeeping of crushing (docs/shear.md).
-    const Fragmentation& fr = a.fragmentation;
+    // Balances and the energy bookkeeping of crushing (docs/shear.md), computed by the apparatus.
+    const Balances b = a.balances();
     h5::Group cg = root.create_group("crushing");
     cg.set_attr("unbreakable", std::int64_t{a.cfg.unbreakable ? 1 : 0});
-    cg.set_attr("events", static_cast<std::int64_t>(fr.events.size()));
-    cg.set_attr("mass_initial", a.shear_start_mass);
-    cg.set_attr("mass_final", a.total_mass());
-    cg.set_attr("volume_initial", a.shear_start_volume);
-    cg.set_attr("volume_final", a.solid_volume());
-    cg.set_attr("growing_children", static_cast<std::int64_t>(fr.growing.size()));
-    cg.set_attr("missing_volume", fr.missing_volume(a.sim.particles));
-    cg.set_attr("wall_work", a.wall_work);
-    cg.set_attr("damping_work", a.damping_work);
-    double gw = 0.0, ke_sum = 0.0, ke_max = 0.0, ov = 0.0, birth = 0.0;
-    for (const CrushEvent& e : fr.events) {
-      gw += e.growth_work;
-      ke_sum += e.ke_injected;
-      ke_max = std::max(ke_max, e.ke_injected);
-      ov = std::max(ov, e.max_overlap_ratio);
-      birth += e.ke_birth - e.ke_parent;
-    }
-    cg.set_attr("growth_work_total", gw);
-    cg.set_attr("kinetic_energy_injected_total", ke_sum);
-    cg.set_attr("kinetic_energy_injected_max", ke_max);
-    cg.set_attr("kinetic_energy_change_at_birth_total", birth);
-    cg.set_attr("max_overlap_ratio", ov);
-    // Inertial number of the smallest particles, with their inertial (scaled) density:
-    // I = γ̇·d·√(ρ·s/σ), γ̇ = v/h.
-    const Particles& P = a.sim.particles;
-    double dmin = 0.0, smin = 1.0;
-    for (std::size_t k = 0; k < P.size(); ++k)
-      if (dmin == 0.0 || 2.0 * P.r[k] < dmin) { dmin = 2.0 * P.r[k]; smin = P.mass_scale[k]; }
-    cg.set_attr("smallest_diameter", dmin);
-    cg.set_attr("smallest_inertial_number", a.cfg.shear_velocity / a.height() * dmin *
-                                                std::sqrt(a.cfg.density * smin / a.cfg.axial_stress));
+    cg.set_attr("events", b.events);
+    cg.set_attr("mass_initial", b.mass_initial);
+    cg.set_attr("mass_final", b.mass_final);
+    cg.set_attr("volume_initial", b.volume_initial);
+    cg.set_attr("volume_final", b.volume_final);
+    cg.set_attr("growing_children", b.growing_children);
+    cg.set_attr("missing_volume", b.missing_volume);
+    cg.set_attr("wall_work", b.wall_work);
+    cg.set_attr("damping_work", b.damping_work);
+    cg.set_attr("growth_work_total", b.growth_work_total);
+    cg.set_attr("kinetic_energy_injected_total", b.kinetic_energy_injected_total);
+    cg.set_attr("kinetic_energy_injected_max", b.kinetic_energy_injected_max);
+    cg.set_attr("kinetic_energy_change_at_birth_total", b.kinetic_energy_change_at_birth_total);
+    cg.set_attr("max_overlap_ratio", b.max_overlap_ratio);
+    cg.set_attr("smallest_diameter", b.smallest_diameter);
+    cg.set_attr("smallest_inertial_number", b.smallest_inertial_number);
   }
   h5::Group fg = root.create_group("final");
   fg.set_attr("step", a.sim.step_count());

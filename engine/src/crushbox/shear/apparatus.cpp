@@ -30,6 +30,10 @@ const char* stage_name(Stage s) {
   return "?";
 }
 
+double inertial_number(double shear_velocity, double height, double diameter, double density, double stress) {
+  return shear_velocity / height * diameter * std::sqrt(density / stress);
+}
+
 Apparatus::Apparatus(const ShearConfig& c) : cfg(c), rng(c.seed) { fragmentation.params = c.crushing; }
 
 double Apparatus::total_mass() const {
@@ -408,12 +412,41 @@ SeriesRow Apparatus::measure(bool need) {
     row.ufr = unbalanced_force_ratio();
   }
   if (stage == Stage::shear)
-    row.inertial_number = cfg.shear_velocity / row.height * mean_diameter() * std::sqrt(cfg.density / cfg.axial_stress);
+    row.inertial_number = inertial_number(cfg.shear_velocity, row.height, mean_diameter(), cfg.density, cfg.axial_stress);
   row.outside = count_outside();
   for (int g = 0; g < 4; ++g) row.crush[g] = crush[g];
   row.wall_work = wall_work;
   row.damping_work = damping_work;
   return row;
+}
+
+Balances Apparatus::balances() const {
+  Balances b;
+  const Fragmentation& fr = fragmentation;
+  b.events = static_cast<std::int64_t>(fr.events.size());
+  b.growing_children = static_cast<std::int64_t>(fr.growing.size());
+  b.mass_initial = shear_start_mass;
+  b.mass_final = total_mass();
+  b.volume_initial = shear_start_volume;
+  b.volume_final = solid_volume();
+  b.missing_volume = fr.missing_volume(sim.particles);
+  b.wall_work = wall_work;
+  b.damping_work = damping_work;
+  for (const CrushEvent& e : fr.events) {
+    b.growth_work_total += e.growth_work;
+    b.kinetic_energy_injected_total += e.ke_injected;
+    b.kinetic_energy_injected_max = std::max(b.kinetic_energy_injected_max, e.ke_injected);
+    b.max_overlap_ratio = std::max(b.max_overlap_ratio, e.max_overlap_ratio);
+    b.kinetic_energy_change_at_birth_total += e.ke_birth - e.ke_parent;
+  }
+  // The smallest particle (the first of the smallest, in storage order) and its inertial-mass scale.
+  const Particles& P = sim.particles;
+  double dmin = 0.0, smin = 1.0;
+  for (std::size_t k = 0; k < P.size(); ++k)
+    if (dmin == 0.0 || 2.0 * P.r[k] < dmin) { dmin = 2.0 * P.r[k]; smin = P.mass_scale[k]; }
+  b.smallest_diameter = dmin;
+  b.smallest_inertial_number = inertial_number(cfg.shear_velocity, height(), dmin, cfg.density * smin, cfg.axial_stress);
+  return b;
 }
 
 Snapshot Apparatus::snapshot(double target) const {

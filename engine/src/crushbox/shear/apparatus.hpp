@@ -34,6 +34,12 @@ const char* stage_name(Stage s);
 // round(duration / dt), at least 1. The one place the duration becomes a step count.
 std::int64_t growth_steps_for(double duration, double dt);
 
+// Inertial number I = (v/h)·d·√(ρ/σ) of a specimen of height h [m] sheared at v [m/s],
+// for particles of diameter d [m] and (inertial) density ρ [kg/m³] under the stress σ
+// [Pa]: v/h is the nominal shear rate γ̇. The one place of the formula (the series, and
+// the smallest particles in Balances).
+double inertial_number(double shear_velocity, double height, double diameter, double density, double stress);
+
 // One row of the measured series.
 struct SeriesRow {
   std::int64_t step = 0;
@@ -96,6 +102,28 @@ struct GradationReport {
   std::vector<double> size;            // sieve sizes [m]
   std::vector<double> target_passing;  // mass fraction [0..1]
   std::vector<double> generated_passing;
+};
+
+// The balances of a shear run, stored in the result's /crushing group (docs/shear.md; each
+// member is named as its attribute there): mass, volume and work since the start of shear,
+// the energy bookkeeping of crushing summed over the crush events, and the inertial number
+// of the smallest particles.
+struct Balances {
+  std::int64_t events = 0;            // crush events so far
+  std::int64_t growing_children = 0;  // children still growing
+  double mass_initial = 0, mass_final = 0;      // Σ physical masses at shear start / now [kg]
+  double volume_initial = 0, volume_final = 0;  // Σ particle volumes at shear start / now [m³]
+  double missing_volume = 0;          // volume the growing children have yet to gain [m³]
+  double wall_work = 0, damping_work = 0;  // since shear start [J]
+  // Over the crush events [J]: Σ growth work, Σ and largest kinetic energy injected, and
+  // Σ (children's kinetic energy at birth − the parent's).
+  double growth_work_total = 0;
+  double kinetic_energy_injected_total = 0, kinetic_energy_injected_max = 0;
+  double kinetic_energy_change_at_birth_total = 0;
+  double max_overlap_ratio = 0;       // the largest of the events
+  double smallest_diameter = 0;       // of the particles now [m] (0 without particles)
+  double smallest_inertial_number = 0;  // inertial_number at the smallest particle's inertial
+                                        // (scaled) density ρ·s, the target stress and h now
 };
 
 class Apparatus {
@@ -166,6 +194,8 @@ class Apparatus {
   void advance(bool record);
   // Measurement after a recorded step.
   SeriesRow measure(bool need_contacts_records = true);
+  // Balances of the run now (the end of shear, for the result file).
+  Balances balances() const;
   // Unbalanced-force ratio from the last (recorded) step.
   double unbalanced_force_ratio() const;
   // Particle centres outside the container (lower ∪ upper box) now.

@@ -1,6 +1,7 @@
 // The two stages of the direct shear test as runs with checkpoints, progress and
 // instability checks (docs/shear.md): `prepare` (specimen, compression, consolidation →
-// state file) and `shear` (state file → result file).
+// state file) and `shear` (state file → result file). The driver layer: it steps the
+// apparatus (shear/) and hands what it holds to the file formats (io/) to store.
 #pragma once
 #include <stdexcept>
 #include <string>
@@ -8,7 +9,7 @@
 #include "crushbox/io/shear_config.hpp"
 #include "crushbox/io/shear_state.hpp"
 
-namespace crushbox {
+namespace crushbox::run {
 
 // A failure of the run itself (instability, consolidation not reached): exit status 1.
 class RunFailure : public std::runtime_error {
@@ -31,4 +32,4 @@ std::string checkpoint_path(const std::string& out_path);
 void run_prepare(const LoadedShearConfig& cfg, const ShearRunOptions& opt);
 void run_shear(const LoadedShearConfig& cfg, const ShearRunOptions& opt);
 
-}  // namespace crushbox
+}  // namespace crushbox::run

@@ -1,4 +1,4 @@
-#include "crushbox/io/shear_run.hpp"
+#include "crushbox/run/shear_run.hpp"
 
 #include <unistd.h>
 
@@ -14,7 +14,7 @@
 
 #include "crushbox/io/hdf5.hpp"
 
-namespace crushbox {
+namespace crushbox::run {
 
 using json = nlohmann::ordered_json;
 using namespace crushbox::shear;
@@ -301,4 +301,4 @@ void run_shear(const LoadedShearConfig& lc, const ShearRunOptions& opt) {
             << " % of the wall work, " << a.sim.rebuild_count() << " neighbour-list rebuilds\n";
 }
 
-}  // namespace crushbox
+}  // namespace crushbox::run
