@@ -142,7 +142,8 @@ def compare(a: dict, b: dict) -> list[dict]:
             se, verdict = None, "too few seeds"
         else:
             se = math.hypot(ra["se"], rb["se"])
-            verdict = "no effect" if abs(d) < NO_EFFECT_SE * se else "differs"
+            # no scatter on either side (e.g. nothing crushed twice): equal means are no effect
+            verdict = "no effect" if abs(d) < NO_EFFECT_SE * se or (se == 0.0 and d == 0.0) else "differs"
         rows.append({"group": key[0], "sigma_kPa": key[1], "measure": key[2], "unit": ra["unit"],
                      "n_a": ra["n"], "mean_a": ra["mean"], "n_b": rb["n"], "mean_b": rb["mean"],
                      "difference": d, "se_difference": se,

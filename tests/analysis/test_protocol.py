@@ -71,6 +71,9 @@ def test_compare_no_effect_differs_and_too_few_seeds(tmp_path):
     assert v["difference"] == pytest.approx(0.10, rel=1e-4)
     assert v["se_difference"] == pytest.approx(math.sqrt(2) * np.std(base, ddof=1) / math.sqrt(6), rel=1e-4)
     assert verdict(one)["peak_ratio"]["verdict"] == "too few seeds"
+    # a measure without scatter (the same value in every seed): equal is no effect, unequal differs
+    zero = verdict(same)["residual_ratio"]
+    assert zero["se_difference"] == 0.0 and zero["verdict"] == "no effect"
 
 
 def test_cli_writes_tables_and_refuses_a_foreign_file(tmp_path, capsys):
