@@ -76,6 +76,9 @@ TEST(ShearPrepare, ServoSettlesAfterThePlatenLostContact) {
   std::printf("[measured] consolidation after the jam: %lld steps\n", static_cast<long long>(steps));
   EXPECT_LT(steps, 200000);
   // once back on the specimen, the platen stays on it at every check
-  for (std::size_t k = recontact; k < stage.size(); ++k)
-    if (stage[k] == 1) EXPECT_GT(pc[k], 0) << "platen clear at step " << step[k];
+  for (std::size_t k = recontact; k < stage.size(); ++k) {
+    if (stage[k] == 1) {
+      EXPECT_GT(pc[k], 0) << "platen clear at step " << step[k];
+    }
+  }
 }
