@@ -33,7 +33,7 @@ analysis:
   shear_band_mm: 2.5
   # The start of shear (summaries' "start", issue 16): crushes whose centre lies within one
   # particle diameter (5 mm) of the upper box's trailing wall, in the upper half, count as
-  # "at the trailing wall" (where an impulsive start put 63 of the first 66 crushes).
+  # "at the trailing wall" (where an impulsive start crushes: docs/workflow.md, "The impulsive start").
   trailing_wall_band_mm: 5.0
   # Porosity profile of the consolidated specimen (summaries' "specimen"): horizontal layers
   # 1.4 largest-particle diameters thick (7 mm in the paper's box: 8 layers over 56 mm, thick

@@ -4,8 +4,8 @@
 # smooth start. Departures from the paper profile, all declared and each the subject of a
 # later study of docs/protocol.md: 200 mm/s (I ~ 2e-3), contact stiffness x 0.1, children
 # grow over 1.5 ms (0.3 mm of shear), only the originals crush (d_lim 3.2 mm). Consolidation
-# is the paper's (UFR 1e-5): at this stiffness it costs 560,000 steps, 9 % more than 1e-4.
-#   snakemake --cores 2 --configfile config/profiles/study_scatter.yaml -- results/study_scatter/protocol/ensemble.csv
+# is the paper's (UFR 1e-5; its cost: docs/protocol.md, "Budget").
+#   snakemake --cores 2 --configfile config/profiles/study_scatter.yaml -- protocol
 profile: study_scatter
 description: >-
   Protocol study 1, seed scatter: paper specimen at 250 kPa, unbreakable and q0 5.5 MPa,

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "commands.hpp"
+#include "crushbox/io/build_info.hpp"
 #include "crushbox/run/shear_run.hpp"
 
 namespace crushbox::app {

@@ -47,10 +47,9 @@ TEST(ShearPrepare, ConsolidationReachesTargetStressAndRatio) {
   EXPECT_FALSE(fs::exists(state + ".ckpt.h5"));
 }
 
-// The platen leaves a jammed packing at the start of consolidation and has to find it again.
-// With the servo's contact count refreshed only at the checks (and 1 while clear) the gain was
-// up to 30 times too high at re-contact and this specimen rang between 0 and 1 MPa for 5 M
-// steps; with the per-step count it settles in ~45,000 (docs/shear.md, "Servo").
+// The platen leaves a jammed packing at the start of consolidation and has to find it again
+// without ringing (docs/shear.md, "Servo", has the failure this guards against and the
+// steps it takes now; the bound leaves a factor ~4).
 TEST(ShearPrepare, ServoSettlesAfterThePlatenLostContact) {
   fs::create_directories(SHEAR_FIXTURE_DIR);
   const std::string state = fixture("servo_recontact.h5");

@@ -1,4 +1,6 @@
 #pragma once
+#include <string>
+
 // What built this binary, for the provenance of every output file.
 
 namespace crushbox {
@@ -7,5 +9,8 @@ namespace crushbox {
 // from it, "unknown" outside a git checkout). Kept in its own translation unit so that a new
 // commit recompiles one small file.
 const char* git_commit();
+
+// The wall-clock time now, UTC, as 2026-12-18T12:00:00Z (the provenance's timestamps).
+std::string utc_now();
 
 }  // namespace crushbox

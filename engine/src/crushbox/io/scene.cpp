@@ -7,7 +7,6 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <ctime>
 #include <fstream>
 #include <limits>
 #include <numeric>
@@ -435,10 +434,7 @@ void write_scene_header(h5::Group& root, const Scene& scene) {
 
 void write_scene_provenance(h5::Group& root, int threads) {
   h5::Group p = root.create_group("provenance");
-  char when[32];
-  const std::time_t now = std::time(nullptr);
-  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  p.set_attr("created_utc", when);
+  p.set_attr("created_utc", utc_now());
   p.set_attr("threads", std::int64_t{threads});
 }
 

@@ -2,7 +2,6 @@
 #include "crushbox/io/build_info.hpp"
 
 #include <cmath>
-#include <ctime>
 #include <new>
 #include <sstream>
 #include <stdexcept>
@@ -307,13 +306,6 @@ void write_summary(h5::Group& root, const Apparatus& a) {
 }
 
 }  // namespace
-
-std::string utc_now() {
-  char when[32];
-  const std::time_t now = std::time(nullptr);
-  std::strftime(when, sizeof when, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
-  return when;
-}
 
 void write_shear_state(h5::Group& root, const Apparatus& a, const json& config,
                        const std::vector<Simulation::HistoryEntry>& history) {

@@ -22,8 +22,6 @@ struct ShearProvenance {
   int threads = 0;
 };
 
-std::string utc_now();
-
 // Full state into `root` (root attributes, /state, /consolidation, /gradation, series,
 // snapshots). `history` must be the contact history of the current state (taken right
 // after a forced rebuild request, see docs/shear.md).

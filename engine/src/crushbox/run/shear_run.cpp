@@ -12,6 +12,7 @@
 #include <memory>
 #include <optional>
 
+#include "crushbox/io/build_info.hpp"
 #include "crushbox/io/hdf5.hpp"
 
 namespace crushbox::run {
@@ -231,10 +232,7 @@ void run_prepare(const LoadedShearConfig& lc, const ShearRunOptions& opt) {
     run.after_step(probe, a.stage == Stage::consolidated ? 1.0 : frac, extra);
   }
   run.progress().end();
-  h5::File f = h5::File::create(opt.out_path);
-  write_shear_state(f.root(), a, lc.resolved, sim.history());
-  write_provenance(f.root(), opt.provenance, utc_now());
-  f.commit();
+  save_state_file(opt.out_path, a, lc.resolved, sim.history(), &opt.provenance);
   std::error_code ec;
   std::filesystem::remove(checkpoint_path(opt.out_path), ec);
   const ConsolidationSummary& s = a.consolidation;

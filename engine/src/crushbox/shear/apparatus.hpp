@@ -137,8 +137,7 @@ class Apparatus {
   Stage stage = Stage::compress;
   std::int64_t stage_start_step = 0;
   // N_c of the servo gain: the platen's contacts in the last step, or the last nonzero count
-  // while it touches nothing (a count refreshed only at measurements, or 1 after a bounce,
-  // let the gain jump tenfold at re-contact and the platen ring: docs/shear.md, "Servo").
+  // while it touches nothing, so that the gain does not jump at re-contact (docs/shear.md, "Servo").
   std::int64_t platen_contacts = 1;
   double servo_integral_velocity = 0; // integral part of the platen velocity [m/s]
   double shear_start_height = 0;      // [m]
