@@ -73,15 +73,28 @@ def test_overlay_dry_run(profile):
     assert c["index"] == 1 and c["claims"] == 1
 
 
-@pytest.mark.parametrize("profile, shears", [("study_scatter", 30), ("study_start", 6)])
-def test_protocol_study_dry_run(profile, shears):
-    """A protocol study plans its prepares, shears and tables, and nothing of the figures."""
+@pytest.mark.parametrize("profile, shears, compares, study_compares", [
+    ("study_scatter", 50, 3, 0), ("study_start", 6, 1, 0), ("study_stiffness", 6, 0, 1)])
+def test_protocol_study_dry_run(profile, shears, compares, study_compares):
+    """A protocol study plans its prepares, shears, tables and comparisons (a comparison with
+    another study reads that study's committed table on a machine that never ran it), and
+    nothing of the figures."""
     r = snakemake("-n", "--forceall", "--cores", "2", "--quiet", "rules", "--configfile",
                   f"config/profiles/{profile}.yaml", "--config", f"profile=dryrun_{profile}", "--", "protocol")
     assert r.returncode == 0, r.stdout + r.stderr
     c = job_counts(r.stdout + r.stderr)
-    assert c["shear"] == shears and c["protocol_compare"] == 1
+    assert c["shear"] == shears
+    assert c.get("protocol_compare", 0) == compares and c.get("protocol_compare_study", 0) == study_compares
     assert "claims" not in c and "manifest" not in c
+
+
+def test_protocol_compare_names_only_the_first_table_of_another_study(tmp_path):
+    overlay = tmp_path / "overlay.yaml"
+    overlay.write_text("compare: [[ensemble, study_scatter/ensemble]]\n")
+    r = snakemake("-n", "--cores", "2", "--quiet", "rules", "--configfile", "config/profiles/study_stiffness.yaml",
+                  str(overlay), "--config", "profile=dryrun_bad_compare", "--", "protocol")
+    assert r.returncode != 0
+    assert "only the first table may be another study's" in r.stdout + r.stderr
 
 
 def test_lint_clean_but_for_software_deployment():

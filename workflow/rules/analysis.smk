@@ -121,6 +121,29 @@ rule protocol_compare:
         " -o {output} > {log} 2>&1"
 
 
+rule protocol_compare_study:
+    # The ensemble test of a table against another study's table (`compare: [[OTHER/TABLE, B]]`
+    # in the profile): the other study's own result if this machine has it, else the copy
+    # committed in docs/protocol/OTHER/ when it finished (protocol_study_table).
+    input:
+        a=protocol_study_table,
+        b=f"{P}/protocol/{{b}}.csv",
+        module="analysis/protocol.py",
+    output:
+        f"{P}/protocol/{{b}}_vs_{{other}}.{{a}}.md",
+    wildcard_constraints:
+        other="[a-z][a-z0-9_]*",
+        a="[a-z][a-z0-9]*",
+        b="[a-z][a-z0-9]*",
+    params:
+        py=sys.executable,
+    log:
+        f"{P}/logs/protocol/{{b}}_vs_{{other}}.{{a}}.log",
+    shell:
+        "{params.py} -m analysis.protocol compare {input.a} {input.b}"
+        " --names {wildcards.other}/{wildcards.a} {wildcards.b} -o {output} > {log} 2>&1"
+
+
 rule protocol:
     # Target of a protocol study profile: every table and comparison.
     input:

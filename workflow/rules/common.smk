@@ -70,4 +70,19 @@ def protocol_outputs():
     """Every table of the profile's protocol study and every comparison it lists."""
     tables = ["ensemble"] + list(config.get("variants") or {})
     out = [f"{P}/protocol/{t}.{ext}" for t in tables for ext in ("csv", "md")]
-    return out + [f"{P}/protocol/{b}_vs_{a}.md" for a, b in config.get("compare", [])]
+    pairs = config.get("compare", [])
+    for a, b in pairs:
+        if "/" in b:
+            raise WorkflowError(f"compare [{a}, {b}]: only the first table may be another study's (PROFILE/TABLE)")
+    return out + [f"{P}/protocol/{b}_vs_{a.replace('/', '.')}.md" for a, b in pairs]
+
+
+def protocol_study_table(wildcards):
+    """Another study's table for protocol_compare_study: results/OTHER/protocol/TABLE.csv when
+    this machine ran that study, else its copy committed in docs/protocol/OTHER/."""
+    name = f"{wildcards.other}/protocol/{wildcards.a}.csv"
+    own = os.path.join(os.path.dirname(P), name)
+    committed = f"docs/protocol/{wildcards.other}/{wildcards.a}.csv"
+    if os.path.exists(own) or not os.path.exists(committed):
+        return own
+    return committed

@@ -182,13 +182,15 @@ properties:
       type: object
       propertyNames: {enum: [shear, crushing, output]}
   compare:
-    description: pairs of protocol tables (a variant's name or `ensemble`) for the ensemble test, B against A
+    description: >-
+      pairs [A, B] of protocol tables for the ensemble test, B against A; a table is a variant's
+      name or `ensemble`, and A may be another study's table, PROFILE/TABLE (docs/protocol.md)
     type: array
     items:
       type: array
       minItems: 2
       maxItems: 2
-      items: {type: string, pattern: "^[a-z][a-z0-9]*$"}
+      items: {type: string, pattern: "^([a-z][a-z0-9_]*/)?[a-z][a-z0-9]*$"}
   fragments:
     description: arguments of `crushbox fragments` for Fig. 6
     type: object

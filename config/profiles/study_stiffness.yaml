@@ -1,0 +1,27 @@
+# Protocol study 3 (issue 16 step 4, docs/protocol.md "Stiffness"): study 1 (study_scatter)
+# again at the paper's contact stiffness (kn = 5.5e8 N/m, stiffness_scale 1), seeds 1-3, to
+# test whether stiffness x 0.1 changes any measure beyond the seed scatter. Every other key
+# is study 1's. The test compares this ensemble with study 1's committed table.
+#   snakemake --cores 2 --configfile config/profiles/study_stiffness.yaml -- protocol
+profile: study_stiffness
+description: >-
+  Protocol study 3, contact stiffness: study 1 at the paper's kn (stiffness x1), seeds 1-3,
+  against study 1 (stiffness x0.1, seeds 1-5).
+
+main:
+  groups: [unbreakable, q5.50]
+  axial_stresses_kPa: [250]
+  seeds: [1, 2, 3]
+  run:
+    contact: {stiffness_scale: 1.0}
+    servo: {max_velocity_mm_s: 200}
+    shear: {velocity_mm_s: 200, ramp_mm: 0.5, local_damping: 0.7}
+
+crushing: {growth_ms: 1.5, d_lim_mm: 3.2}
+threads: {prepare: 1, shear: 1, validation: 1}
+validation: {enabled: false}
+rate: {enabled: false}
+scaling: {enabled: false}
+seeds: {enabled: false}
+vtk: {enabled: false}
+compare: [[study_scatter/ensemble, ensemble]]
