@@ -1,10 +1,13 @@
 """Seed-ensemble tables of the protocol studies (issue 16, docs/protocol.md).
 
-    /usr/bin/python3 -m analysis.protocol table SUMMARY.json... -o TABLE.csv [--md TABLE.md]
+    /usr/bin/python3 -m analysis.protocol table SUMMARY.json... -o TABLE.csv [--md TABLE.md] [--curves C.csv]
     /usr/bin/python3 -m analysis.protocol compare A.csv B.csv --names A B -o CMP.md [--csv CMP.csv]
 
 `table`: one row per (group, axial stress, measure): the number of seeds n, the mean, the
 sample standard deviation (n - 1) and the standard error sd/sqrt(n) over the seeds.
+`--curves`: the ensemble's mean curves (τ/σ, Δh, crushed fraction of the originals against
+the shear displacement, mean and standard error over the seeds at CURVE_POINTS displacements
+up to the shortest run's end), which figures/protocol_plot.py draws.
 `compare`: for each (group, stress, measure) in both tables, the difference of the means
 (B - A), its standard error sqrt(se_A^2 + se_B^2) and the ensemble test of docs/protocol.md:
 "no effect" when |difference| < 2 standard errors of the difference, "differs" when it is
@@ -25,11 +28,16 @@ import math
 import sys
 from pathlib import Path
 
+import numpy as np
+
+from analysis import metrics
 from analysis.atomic import write_text_atomic
 
 GROUP_UNBREAKABLE = "unbreakable"
 NO_EFFECT_SE = 2.0  # "no effect": |difference of means| < 2 standard errors of the difference
 FIELDS = ["group", "sigma_kPa", "measure", "unit", "n", "mean", "sd", "se", "seeds"]
+CURVE_FIELDS = ["group", "sigma_kPa", "measure", "unit", "shear_displacement_mm", "n", "mean", "se"]
+CURVE_POINTS = 201  # displacements of the mean curves, evenly spaced from 0 to the shortest run's end
 
 
 def _mm(x):
@@ -97,17 +105,68 @@ def table(summaries: list[dict]) -> list[dict]:
     return rows
 
 
+def run_curves(s: dict) -> tuple[np.ndarray, dict[str, tuple[np.ndarray, str]]]:
+    """One summary's curves against the shear displacement u [mm]: τ/σ, Δh [mm] and, for a
+    breakable run, the crushed fraction of the originals."""
+    c = s["curves"]
+    u = 1e3 * np.asarray(c["shear_displacement_m"], dtype=float)
+    out = {"stress_ratio": (metrics.stress_ratio(np.asarray(c["shear_stress_Pa"], dtype=float),
+                                                 s["axial_stress_Pa"]), "-"),
+           "height_change_mm": (1e3 * np.asarray(c["height_change_m"], dtype=float), "mm")}
+    if not s.get("unbreakable"):
+        out["crushed_fraction"] = (np.asarray(c["crushed_originals"], dtype=float)
+                                   / s["particles"]["original_count"], "-")
+    return u, out
+
+
+def curves(summaries: list[dict]) -> list[dict]:
+    """Mean and standard error over the seeds of each cell's curves (run_curves), on
+    CURVE_POINTS displacements up to the shortest run's end."""
+    cells: dict[tuple, list] = {}
+    for s in summaries:
+        cells.setdefault((group_of(s), s["sigma_kPa"]), []).append(run_curves(s))
+    rows = []
+    for (group, sigma), runs in sorted(cells.items(), key=lambda kv: (kv[0][0] == GROUP_UNBREAKABLE, kv[0])):
+        grid = np.linspace(0.0, min(u[-1] for u, _ in runs), CURVE_POINTS)
+        for name in runs[0][1]:
+            unit = runs[0][1][name][1]
+            y = np.array([np.interp(grid, u, m[name][0]) for u, m in runs])
+            n = len(y)
+            mean = y.mean(axis=0)
+            se = y.std(axis=0, ddof=1) / math.sqrt(n) if n > 1 else [None] * len(grid)
+            rows += [{"group": group, "sigma_kPa": sigma, "measure": name, "unit": unit,
+                      "shear_displacement_mm": float(g), "n": n, "mean": float(m),
+                      "se": None if e is None else float(e)} for g, m, e in zip(grid, mean, se)]
+    return rows
+
+
+def read_curves(path: str) -> dict[tuple, dict[str, np.ndarray]]:
+    """(group, σ [kPa], measure) -> {"u", "mean", "se" (NaN where n < 2)} of a curves CSV."""
+    with open(path, encoding="utf-8", newline="") as f:
+        rows = list(csv.DictReader(f))
+    if rows and set(CURVE_FIELDS) - set(rows[0]):
+        raise ValueError(f"{path}: not a protocol curves table (columns {', '.join(CURVE_FIELDS)})")
+    out: dict[tuple, dict[str, list]] = {}
+    for r in rows:
+        c = out.setdefault((r["group"], float(r["sigma_kPa"]), r["measure"]),
+                           {"u": [], "mean": [], "se": [], "n": int(r["n"]), "unit": r["unit"]})
+        c["u"].append(float(r["shear_displacement_mm"]))
+        c["mean"].append(float(r["mean"]))
+        c["se"].append(float(r["se"]) if r["se"] else math.nan)
+    return {k: {**v, **{f: np.asarray(v[f]) for f in ("u", "mean", "se")}} for k, v in out.items()}
+
+
 def _num(x, fmt="{:.4g}") -> str:
     return "–" if x is None else fmt.format(x)
 
 
-def to_csv(rows: list[dict]) -> str:
+def to_csv(rows: list[dict], fields: list[str] = FIELDS) -> str:
     buf = io.StringIO()
-    w = csv.DictWriter(buf, fieldnames=FIELDS, lineterminator="\n")
+    w = csv.DictWriter(buf, fieldnames=fields, lineterminator="\n")
     w.writeheader()
     for r in rows:
         w.writerow({k: ("" if r[k] is None else (f"{r[k]:.6g}" if isinstance(r[k], float) else r[k]))
-                    for k in FIELDS})
+                    for k in fields})
     return buf.getvalue()
 
 
@@ -183,6 +242,7 @@ def main(argv=None) -> int:
     t.add_argument("-o", "--output", required=True, help="CSV")
     t.add_argument("--md", help="Markdown table too")
     t.add_argument("--title", default="Seed ensemble")
+    t.add_argument("--curves", help="CSV of the ensemble's mean curves too")
     c = sub.add_parser("compare", help="ensemble test between two tables")
     c.add_argument("a")
     c.add_argument("b")
@@ -191,8 +251,11 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     try:
         if args.cmd == "table":
-            rows = table([_load(p) for p in args.summaries])
+            summaries = [_load(p) for p in args.summaries]
+            rows = table(summaries)
             write_text_atomic(args.output, to_csv(rows))
+            if args.curves:
+                write_text_atomic(args.curves, to_csv(curves(summaries), CURVE_FIELDS))
             if args.md:
                 write_text_atomic(args.md, to_markdown(rows, args.title))
         else:

@@ -41,10 +41,8 @@ variants:
     shear: {ramp_mm: 0.5, displacement_mm: 1.0}
     output: {series_every_mm: 0.005, snapshots_mm: [0, 0.5, 1.0]}
 
-# The rate (docs/protocol.md, "Rate"): the same specimens sheared to 17.6 mm at half and
-# twice the velocity; growth stays 1.5 ms (a physical time) and the ramp 0.5 mm.
-  v100:
-    shear: {velocity_mm_s: 100}
+# The rate (docs/protocol.md, "Rate"): the same specimens sheared to 17.6 mm at twice the
+# velocity; growth stays 1.5 ms (a physical time) and the ramp 0.5 mm.
   v400:
     shear: {velocity_mm_s: 400}
-compare: [[start0, start05], [v100, ensemble], [ensemble, v400]]
+compare: [[start0, start05], [ensemble, v400]]

@@ -120,3 +120,40 @@ def test_start_of_shear_overshoot_and_trailing_wall_share():
     assert st["uniform_trailing_wall_share"] == pytest.approx(5e-3 / W)   # all three in the upper half
     empty = metrics.start_of_shear(u, tau, 250e3, np.array([]), np.array([]), np.zeros((0, 3)), W, H / 2, 5e-3)
     assert empty["crushes_in_window"] == 0 and empty["trailing_wall_share"] is None
+
+
+def with_curves(s, u_end_mm, slope):
+    """A summary with straight-line curves: τ = slope·u·σ, Δh = u/10, originals crushed = 10 per mm."""
+    u = np.linspace(0.0, u_end_mm, 41) * 1e-3
+    s = dict(s, axial_stress_Pa=250e3, particles={"original_count": 1000})
+    s["curves"] = {"shear_displacement_m": u.tolist(), "shear_stress_Pa": (slope * u * 1e3 * 250e3).tolist(),
+                   "height_change_m": (u / 10).tolist(), "crushed_originals": (10 * u * 1e3).tolist()}
+    return s
+
+
+def test_curves_are_seed_means_with_standard_errors_up_to_the_shortest_run():
+    runs = [with_curves(summary(1, 0.7, False), 2.0, 0.1), with_curves(summary(2, 0.7, False), 1.5, 0.3),
+            with_curves(summary(3, 0.7), 2.0, 0.2)]
+    rows = protocol.curves(runs)
+    q = {(r["measure"], r["shear_displacement_mm"]): r for r in rows if r["group"] == "q5.50"}
+    grid = sorted({u for _, u in q})
+    assert len(grid) == protocol.CURVE_POINTS and grid[-1] == pytest.approx(1.5)  # the shorter seed's end
+    end = q[("stress_ratio", grid[-1])]
+    assert end["n"] == 2 and end["mean"] == pytest.approx(0.2 * 1.5)
+    assert end["se"] == pytest.approx(np.std([0.15, 0.45], ddof=1) / math.sqrt(2))
+    assert q[("crushed_fraction", grid[-1])]["mean"] == pytest.approx(0.015)
+    assert q[("height_change_mm", grid[-1])]["mean"] == pytest.approx(0.15)
+    # one seed: a mean and no standard error; an unbreakable cell has no crushed fraction
+    u = [r for r in rows if r["group"] == "unbreakable"]
+    assert {r["measure"] for r in u} == {"stress_ratio", "height_change_mm"} and all(r["se"] is None for r in u)
+
+
+def test_curves_round_trip_through_csv(tmp_path):
+    rows = protocol.curves([with_curves(summary(k, 0.7), 2.0, 0.1 * k) for k in (1, 2)])
+    p = tmp_path / "c.csv"
+    p.write_text(protocol.to_csv(rows, protocol.CURVE_FIELDS))
+    c = protocol.read_curves(str(p))[("unbreakable", 250.0, "stress_ratio")]
+    assert len(c["u"]) == protocol.CURVE_POINTS and c["n"] == 2
+    assert c["mean"][-1] == pytest.approx(0.15 * 2.0, rel=1e-5)
+    with pytest.raises(ValueError, match="not a protocol curves table"):
+        protocol.read_curves(_write(tmp_path, "t.csv", [0.7, 0.7]))

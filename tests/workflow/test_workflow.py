@@ -74,7 +74,7 @@ def test_overlay_dry_run(profile):
 
 
 @pytest.mark.parametrize("profile, shears, compares, study_compares", [
-    ("study_scatter", 50, 3, 0), ("study_start", 6, 1, 0), ("study_stiffness", 6, 0, 1)])
+    ("study_scatter", 40, 2, 0), ("study_start", 6, 1, 0), ("study_stiffness", 6, 0, 1)])
 def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     """A protocol study plans its prepares, shears, tables and comparisons (a comparison with
     another study reads that study's committed table on a machine that never ran it), and
@@ -85,6 +85,7 @@ def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     c = job_counts(r.stdout + r.stderr)
     assert c["shear"] == shears
     assert c.get("protocol_compare", 0) == compares and c.get("protocol_compare_study", 0) == study_compares
+    assert c.get("protocol_plot", 0) == compares and c.get("protocol_plot_study", 0) == study_compares
     assert "claims" not in c and "manifest" not in c
 
 

@@ -89,6 +89,7 @@ rule protocol_table:
     output:
         csv=f"{P}/protocol/{{table}}.csv",
         md=f"{P}/protocol/{{table}}.md",
+        curves=f"{P}/protocol/{{table}}_curves.csv",
     wildcard_constraints:
         table="[a-z][a-z0-9]*",
     params:
@@ -98,7 +99,7 @@ rule protocol_table:
         f"{P}/logs/protocol/{{table}}.log",
     shell:
         "{params.py} -m analysis.protocol table {input.summaries} -o {output.csv} --md {output.md}"
-        " --title {params.title:q} > {log} 2>&1"
+        " --curves {output.curves} --title {params.title:q} > {log} 2>&1"
 
 
 rule protocol_compare:
@@ -121,12 +122,55 @@ rule protocol_compare:
         " -o {output} > {log} 2>&1"
 
 
+rule protocol_plot:
+    # The plot of one comparison: both tables' mean curves with ±2 se bands.
+    input:
+        a=f"{P}/protocol/{{a}}_curves.csv",
+        b=f"{P}/protocol/{{b}}_curves.csv",
+        script="figures/protocol_plot.py",
+    output:
+        png=f"{P}/protocol/{{b}}_vs_{{a}}.png",
+        pdf=f"{P}/protocol/{{b}}_vs_{{a}}.pdf",
+    wildcard_constraints:
+        a="[a-z][a-z0-9]*",
+        b="[a-z][a-z0-9]*",
+    params:
+        py=sys.executable,
+    log:
+        f"{P}/logs/protocol/{{b}}_vs_{{a}}_plot.log",
+    shell:
+        "{params.py} {input.script} {input.a} {input.b} --names {wildcards.a} {wildcards.b}"
+        " -o {output.png} > {log} 2>&1"
+
+
+rule protocol_plot_study:
+    # The plot of a comparison with another study's table (protocol_compare_study).
+    input:
+        a=protocol_study_file("_curves.csv"),
+        b=f"{P}/protocol/{{b}}_curves.csv",
+        script="figures/protocol_plot.py",
+    output:
+        png=f"{P}/protocol/{{b}}_vs_{{other}}.{{a}}.png",
+        pdf=f"{P}/protocol/{{b}}_vs_{{other}}.{{a}}.pdf",
+    wildcard_constraints:
+        other="[a-z][a-z0-9_]*",
+        a="[a-z][a-z0-9]*",
+        b="[a-z][a-z0-9]*",
+    params:
+        py=sys.executable,
+    log:
+        f"{P}/logs/protocol/{{b}}_vs_{{other}}.{{a}}_plot.log",
+    shell:
+        "{params.py} {input.script} {input.a} {input.b} --names {wildcards.other}/{wildcards.a} {wildcards.b}"
+        " -o {output.png} > {log} 2>&1"
+
+
 rule protocol_compare_study:
     # The ensemble test of a table against another study's table (`compare: [[OTHER/TABLE, B]]`
     # in the profile): the other study's own result if this machine has it, else the copy
     # committed in docs/protocol/OTHER/ when it finished (protocol_study_table).
     input:
-        a=protocol_study_table,
+        a=protocol_study_file(".csv"),
         b=f"{P}/protocol/{{b}}.csv",
         module="analysis/protocol.py",
     output:

@@ -74,15 +74,19 @@ def protocol_outputs():
     for a, b in pairs:
         if "/" in b:
             raise WorkflowError(f"compare [{a}, {b}]: only the first table may be another study's (PROFILE/TABLE)")
-    return out + [f"{P}/protocol/{b}_vs_{a.replace('/', '.')}.md" for a, b in pairs]
+    out += [f"{P}/protocol/{t}_curves.csv" for t in tables]
+    return out + [f"{P}/protocol/{b}_vs_{a.replace('/', '.')}.{ext}" for a, b in pairs for ext in ("md", "png")]
 
 
-def protocol_study_table(wildcards):
-    """Another study's table for protocol_compare_study: results/OTHER/protocol/TABLE.csv when
-    this machine ran that study, else its copy committed in docs/protocol/OTHER/."""
-    name = f"{wildcards.other}/protocol/{wildcards.a}.csv"
-    own = os.path.join(os.path.dirname(P), name)
-    committed = f"docs/protocol/{wildcards.other}/{wildcards.a}.csv"
-    if os.path.exists(own) or not os.path.exists(committed):
-        return own
-    return committed
+def protocol_study_file(suffix):
+    """Another study's table file (TABLE + suffix: ".csv", "_curves.csv") for the rules that
+    compare with it: results/OTHER/protocol/ when this machine ran that study, else the copy
+    committed in docs/protocol/OTHER/."""
+    def path(wildcards):
+        name = f"{wildcards.other}/protocol/{wildcards.a}{suffix}"
+        own = os.path.join(os.path.dirname(P), name)
+        committed = f"docs/protocol/{wildcards.other}/{wildcards.a}{suffix}"
+        if os.path.exists(own) or not os.path.exists(committed):
+            return own
+        return committed
+    return path

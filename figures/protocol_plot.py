@@ -1,0 +1,85 @@
+#!/usr/bin/python3
+"""The plot of one protocol comparison (docs/protocol.md): the seed-ensemble mean curves of
+two protocol tables, A and B (analysis.protocol `table --curves`), one row per group and axial
+stress found in both, τ/σ, height change and crushed fraction of the originals against the
+shear displacement, each mean with a band of ±2 standard errors (the ensemble test's margin).
+
+    /usr/bin/python3 figures/protocol_plot.py A_curves.csv B_curves.csv --names A B -o OUT.png
+
+Writes OUT.png and OUT.pdf (figures.style.save_figure). Bad input: one line naming the file,
+exit status 2.
+"""
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+from analysis import protocol  # noqa: E402
+from figures import style  # noqa: E402
+
+import matplotlib.pyplot as plt  # noqa: E402
+
+COLUMNS = (("stress_ratio", "τ/σ [-]"), ("height_change_mm", "Δh [mm]"),
+           ("crushed_fraction", "originals crushed [%]"))
+SCALE = {"crushed_fraction": 100.0}
+COLOURS = ("#000000", "#d62728")
+
+
+def plot(a: dict, b: dict, names: tuple[str, str], out: Path) -> list[Path]:
+    cells = sorted({k[:2] for k in a} & {k[:2] for k in b},
+                   key=lambda c: (c[0] == protocol.GROUP_UNBREAKABLE, c))
+    if not cells:
+        raise ValueError("the two curve tables share no group and axial stress")
+    fig, axes = plt.subplots(len(cells), len(COLUMNS), figsize=(11, 3.0 * len(cells)), squeeze=False)
+    for row, (group, sigma) in enumerate(cells):
+        for col, (measure, label) in enumerate(COLUMNS):
+            ax = axes[row][col]
+            ax.set_xlabel("shear displacement [mm]")
+            ax.set_ylabel(label)
+            drawn = False
+            for table, name, colour in zip((a, b), names, COLOURS):
+                c = table.get((group, sigma, measure))
+                if c is None:
+                    continue
+                k = SCALE.get(measure, 1.0)
+                ax.plot(c["u"], k * c["mean"], color=colour, lw=1.2, label=f"{name} (n = {c['n']})")
+                ax.fill_between(c["u"], k * (c["mean"] - 2 * c["se"]), k * (c["mean"] + 2 * c["se"]),
+                                color=colour, alpha=0.2, lw=0)
+                drawn = True
+            if not drawn:
+                ax.set_axis_off()
+                continue
+            ax.set_title(f"{style.group_label(group)}, {style.sigma_label(sigma)}", fontsize="small")
+            if row == 0 and col == 0:
+                ax.legend(fontsize="small")
+    style.note(fig, f"{names[1]} against {names[0]}: seed-ensemble means, bands ±2 standard errors")
+    fig.tight_layout()
+    return style.save_figure(fig, out.parent, out.stem)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("a")
+    ap.add_argument("b")
+    ap.add_argument("--names", nargs=2, default=["A", "B"])
+    ap.add_argument("-o", "--output", required=True, type=Path, help="OUT.png (and OUT.pdf)")
+    args = ap.parse_args(argv)
+    tables = []
+    for path in (args.a, args.b):
+        try:
+            tables.append(protocol.read_curves(path))
+        except (OSError, ValueError, KeyError) as e:
+            print(f"protocol_plot: {path}: {e}", file=sys.stderr)
+            return 2
+    try:
+        plot(*tables, tuple(args.names), args.output)
+    except ValueError as e:
+        print(f"protocol_plot: {args.a}, {args.b}: {e}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

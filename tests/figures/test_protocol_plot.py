@@ -1,0 +1,48 @@
+"""figures/protocol_plot.py: the plot of a protocol comparison from two curve tables."""
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from analysis import protocol
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def curves_csv(path: Path, slope: float, unbreakable: bool) -> Path:
+    u = np.linspace(0.0, 2e-3, 21)
+    runs = []
+    for seed in (1, 2):
+        s = {"seed": seed, "sigma_kPa": 250.0, "axial_stress_Pa": 250e3, "unbreakable": unbreakable,
+             "q0_MPa": None if unbreakable else 5.5, "particles": {"original_count": 100},
+             "curves": {"shear_displacement_m": u.tolist(), "shear_stress_Pa": (slope * seed * u * 250e6).tolist(),
+                        "height_change_m": (u / 10).tolist(), "crushed_originals": (u * 1e3).tolist()}}
+        runs.append(s)
+    path.write_text(protocol.to_csv(protocol.curves(runs), protocol.CURVE_FIELDS))
+    return path
+
+
+def run(*args):
+    return subprocess.run([sys.executable, str(ROOT / "figures/protocol_plot.py"), *map(str, args)],
+                          capture_output=True, text=True, cwd=ROOT)
+
+
+def test_plot_writes_png_and_pdf(tmp_path):
+    a, b = curves_csv(tmp_path / "a.csv", 0.1, False), curves_csv(tmp_path / "b.csv", 0.2, False)
+    r = run(a, b, "--names", "slow", "fast", "-o", tmp_path / "out" / "fast_vs_slow.png")
+    assert r.returncode == 0, r.stderr
+    png = (tmp_path / "out" / "fast_vs_slow.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n" and (tmp_path / "out" / "fast_vs_slow.pdf").stat().st_size > 0
+
+
+def test_tables_without_a_common_cell_or_not_curves_exit_2(tmp_path):
+    a, b = curves_csv(tmp_path / "a.csv", 0.1, False), curves_csv(tmp_path / "b.csv", 0.1, True)
+    r = run(a, b, "-o", tmp_path / "x.png")
+    assert r.returncode == 2 and "share no group" in r.stderr and not (tmp_path / "x.png").exists()
+    bad = tmp_path / "bad.csv"
+    bad.write_text("group,sigma_kPa\nq5.50,250\n")
+    r = run(bad, b, "-o", tmp_path / "y.png")
+    assert r.returncode == 2 and str(bad) in r.stderr and "not a protocol curves table" in r.stderr
