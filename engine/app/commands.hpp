@@ -14,6 +14,7 @@ std::function<int()> add_prepare_command(CLI::App& app);
 std::function<int()> add_shear_command(CLI::App& app);
 std::function<int()> add_fragments_command(CLI::App& app);
 std::function<int()> add_config_command(CLI::App& app);
+std::function<int()> add_keys_command(CLI::App& app);
 
 // The command line as typed (for provenance), set by main().
 const std::string& command_line();

@@ -27,6 +27,7 @@ int main(int argc, char** argv) {
       crushbox::app::add_shear_command(app),
       crushbox::app::add_fragments_command(app),
       crushbox::app::add_config_command(app),
+      crushbox::app::add_keys_command(app),
   };
   crushbox::app::set_command_line(argc, argv);
   // Past a file-size limit (ulimit -f) a write then fails with EFBIG, reported with the

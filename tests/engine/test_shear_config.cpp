@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -46,7 +47,7 @@ TEST(ShearConfig, DefaultsAreThePapersAndSpecs) {
   EXPECT_DOUBLE_EQ(c.wall_friction, 0.0);
   EXPECT_DOUBLE_EQ(c.local_damping, 0.7);
   EXPECT_DOUBLE_EQ(c.shear_local_damping, 0.7);
-  EXPECT_EQ(c.shear_damping_frame, "box_halves");
+  EXPECT_EQ(c.shear_damping_frame, shear::ShearDampingFrame::box_halves);
   EXPECT_DOUBLE_EQ(c.shear_contact_damping, 0.0);
   EXPECT_DOUBLE_EQ(c.dt_safety, 0.3);
   EXPECT_DOUBLE_EQ(c.shear_velocity, 0.05);
@@ -310,4 +311,47 @@ TEST(ShearConfig, StiffnessScaleSoftensTheContactAndLengthensTheStep) {
   EXPECT_NEAR(dt01 / dt1, std::sqrt(10.0), 1e-12);
   EXPECT_NE(error_of("contact: {stiffness_scale: 0}\n").find("contact.stiffness_scale"), std::string::npos);
   EXPECT_NE(error_of("contact: {stiffness_scale: 2}\n").find("must be in (0, 1]"), std::string::npos);
+}
+
+// The key table (`crushbox keys`) and the parser are one: every key the resolved config
+// holds is a row with a unit, a default, a source and a doc, and every row is resolved.
+TEST(ShearConfig, TheKeyTableListsEveryResolvedKey) {
+  const nlohmann::ordered_json keys = shear_config_keys();
+  std::vector<std::string> listed;
+  for (const auto& sec : keys)
+    for (const auto& k : sec["keys"]) {
+      listed.push_back(k["key"].get<std::string>());
+      EXPECT_FALSE(k["unit"].get<std::string>().empty()) << k["key"];
+      EXPECT_FALSE(k["default"].get<std::string>().empty()) << k["key"];
+      EXPECT_FALSE(k["doc"].get<std::string>().empty()) << k["key"];
+    }
+  std::vector<std::string> resolved;
+  auto collect = [&](const nlohmann::ordered_json& j) {
+    for (auto it = j.begin(); it != j.end(); ++it) {
+      if (it.value().is_object())
+        for (auto jt = it.value().begin(); jt != it.value().end(); ++jt) resolved.push_back(it.key() + "." + jt.key());
+      else
+        resolved.push_back(it.key());
+    }
+  };
+  collect(parse_shear_config("seed: 1\n", "run.yaml").resolved);
+  collect(parse_shear_config("specimen:\n  gradation:\n    - {size_mm: 4, percent_passing: 0}\n"
+                             "    - {size_mm: 6, percent_passing: 100}\n",
+                             "run.yaml")
+              .resolved);
+  std::sort(listed.begin(), listed.end());
+  std::sort(resolved.begin(), resolved.end());
+  resolved.erase(std::unique(resolved.begin(), resolved.end()), resolved.end());
+  EXPECT_EQ(listed, resolved);
+}
+
+TEST(ShearConfig, DampingFrameIsAnEnumWrittenAsText) {
+  EXPECT_EQ(parse_shear_config("shear: {damping_frame: absolute}\n", "run.yaml").cfg.shear_damping_frame,
+            shear::ShearDampingFrame::absolute);
+  EXPECT_EQ(parse_shear_config("shear: {damping_frame: box_halves}\n", "run.yaml").cfg.shear_damping_frame,
+            shear::ShearDampingFrame::box_halves);
+  EXPECT_NE(error_of("shear: {damping_frame: Absolute}\n").find("run.yaml:1: shear.damping_frame: must be box_halves"),
+            std::string::npos);
+  EXPECT_NE(error_of("shear: {damping_frame: [absolute]}\n").find("shear.damping_frame: expected a string"),
+            std::string::npos);
 }

@@ -1,4 +1,5 @@
-"""The engine's key list (workflow/schemas/engine_keys.json, generated from `crushbox config`)
+"""The engine's key list (workflow/schemas/engine_keys.json and the key tables of
+docs/shear.md, both generated from `crushbox keys`)
 and the check of every planned run config against it (issue 19: a typo under `run:` must
 fail before any job starts, naming the key; the dry run itself: test_workflow.py)."""
 import json
@@ -15,6 +16,7 @@ from runs import Plan, deep_merge
 REPO = Path(__file__).resolve().parents[2]
 ENGINE = REPO / os.environ.get("CRUSHBOX_BUILD", "build") / "engine" / "crushbox"
 SCRIPT = REPO / "workflow" / "scripts" / "engine_keys.py"
+DOCS_SCRIPT = REPO / "workflow" / "scripts" / "docs_keys.py"
 KEYS = json.loads((REPO / "workflow" / "schemas" / "engine_keys.json").read_text())
 
 
@@ -28,6 +30,13 @@ def plan(*overlays):
 @pytest.mark.skipif(not os.access(ENGINE, os.X_OK), reason="engine not built")
 def test_key_list_is_the_engines():
     p = subprocess.run([sys.executable, str(SCRIPT), "--engine", str(ENGINE), "--check"], capture_output=True, text=True)
+    assert p.returncode == 0, p.stderr
+
+
+@pytest.mark.skipif(not os.access(ENGINE, os.X_OK), reason="engine not built")
+def test_the_docs_key_tables_are_the_engines():
+    p = subprocess.run([sys.executable, str(DOCS_SCRIPT), "--engine", str(ENGINE), "--check"],
+                       capture_output=True, text=True)
     assert p.returncode == 0, p.stderr
 
 

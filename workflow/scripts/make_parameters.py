@@ -6,7 +6,8 @@
 Values come from the resolved configs the engine stores in each result file (root attribute
 `config`, JSON, every key with the value it ran with), so the table cannot drift from what
 ran. Unit, default and source/why come from the key tables of docs/shear.md ("### section"
-headings, rows `| `key` | unit | default | source, why |`).
+headings, columns named by the header row `| key | unit | default | range | source, why |`;
+the tables are generated from the engine's key table by docs_keys.py).
 """
 from __future__ import annotations
 
@@ -27,6 +28,7 @@ def parse_docs(path: str) -> dict[str, dict]:
     out: dict[str, dict] = {}
     section = None
     in_keys = False
+    cols: dict[str, int] = {}
     with open(path, encoding="utf-8") as f:
         for line in f:
             if line.startswith("## "):
@@ -42,10 +44,15 @@ def parse_docs(path: str) -> dict[str, dict]:
             cells = [c.strip() for c in line.strip().strip("|").split("|")]
             if len(cells) < 4 or not line.lstrip().startswith("|") or set(cells[0]) <= set("-: "):
                 continue
+            if cells[0] == "key":  # the header names the columns (the generated tables add `range`)
+                cols = {name: k for k, name in enumerate(cells)}
+                continue
             keys = KEY_RE.findall(cells[0])
+            src = cols.get("source, why", 3)
             for k in keys:
                 dotted = f"{section}.{k}" if section else k
-                out[dotted] = {"unit": cells[1], "default": cells[2], "source": " | ".join(cells[3:])}
+                out[dotted] = {"unit": cells[cols.get("unit", 1)], "default": cells[cols.get("default", 2)],
+                               "source": " | ".join(cells[src:])}
     return out
 
 

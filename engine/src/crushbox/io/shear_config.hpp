@@ -24,6 +24,10 @@ struct LoadedShearConfig {
 
 LoadedShearConfig load_shear_config(const std::string& path);
 LoadedShearConfig parse_shear_config(const std::string& text, const std::string& name = "<config>");
+// Every key of the table the parser reads, per section: name, type, unit, default, range,
+// source tag and doc (`crushbox keys`; the docs' key tables and engine_keys.json are made
+// from it).
+nlohmann::ordered_json shear_config_keys();
 // The resolved config back to SI (for a config stored in a state file).
 LoadedShearConfig shear_config_from_json(const nlohmann::ordered_json& resolved, const std::string& name);
 

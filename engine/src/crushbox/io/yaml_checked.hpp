@@ -3,6 +3,7 @@
 #pragma once
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <filesystem>
@@ -135,6 +136,110 @@ inline Vec3 as_vec3(const Ctx& c, const Value& v) {
   Vec3 out;
   for (std::size_t k = 0; k < 3; ++k) out[k] = as_number(c, element(v, k));
   return out;
+}
+
+// A key that is no longer read, and what to write instead.
+struct Retired {
+  std::string key, hint;
+};
+
+// How a mapping treats missing and null input: scenes want every value written, run configs
+// let an empty section or a null value stand for the defaults.
+struct MapRules {
+  bool null_is_defaults = false;  // a null mapping or a null value: the default
+  std::vector<Retired> retired;   // refused with a pointer to the key that replaced them
+};
+
+// A mapping whose keys are checked against a fixed list at construction: an unknown or
+// duplicate key is an error before any value is looked at.
+class MapView {
+ public:
+  MapView(const Ctx& c, const Value& v, std::vector<std::string> allowed, MapRules rules = {})
+      : c_(c), self_(v), allowed_(std::move(allowed)), null_is_defaults_(rules.null_is_defaults) {
+    if (v.node.IsNull() && null_is_defaults_) return;
+    if (!v.node.IsMap()) c.fail(v.mark, v.path, "expected a mapping (key: value lines), got " + describe(v.node));
+    for (auto it = v.node.begin(); it != v.node.end(); ++it) {
+      const YAML::Node key = it->first, val = it->second;
+      if (!key.IsScalar()) c.fail(key.Mark(), v.path, "keys must be plain names");
+      const std::string name = key.Scalar();
+      if (std::find(allowed_.begin(), allowed_.end(), name) == allowed_.end()) {
+        for (const Retired& r : rules.retired)
+          if (r.key == name) c.fail(key.Mark(), join(v.path, name), "no longer a key: " + r.hint);
+        std::string list;
+        for (const auto& a : allowed_) list += (list.empty() ? "" : ", ") + a;
+        c.fail(key.Mark(), join(v.path, name), "unknown key (allowed here: " + list + ")");
+      }
+      if (find(name)) c.fail(key.Mark(), join(v.path, name), "duplicate key");
+      // A null value's mark points past it (to the next token): use the key's line.
+      const bool use_key = val.IsNull() || val.Mark().is_null();
+      entries_.push_back({val, use_key ? key.Mark() : val.Mark(), join(v.path, name)});
+      names_.push_back(name);
+    }
+  }
+
+  const Value* find(const std::string& key) const {
+    for (std::size_t k = 0; k < names_.size(); ++k)
+      if (names_[k] == key) return &entries_[k];
+    return nullptr;
+  }
+  // The value written for `key`, or null if it is to be defaulted (absent, or null where
+  // null_is_defaults).
+  const Value* given(const std::string& key) const {
+    const Value* v = find(key);
+    return v && !(null_is_defaults_ && v->node.IsNull()) ? v : nullptr;
+  }
+  bool has(const std::string& key) const { return find(key) != nullptr; }
+  const Value& require(const std::string& key) const {
+    if (const Value* v = find(key)) return *v;
+    c_.fail(self_.mark, join(self_.path, key), "required key is missing");
+  }
+  const Value& self() const { return self_; }
+  const Ctx& ctx() const { return c_; }
+  // A key's path, also for range errors on defaults that depend on other keys.
+  std::string path(const std::string& key) const { return join(self_.path, key); }
+  // The mark for an error about `key` (its value, or the mapping if it is defaulted).
+  YAML::Mark mark(const std::string& key) const {
+    const Value* v = find(key);
+    return v ? v->mark : self_.mark;
+  }
+  // A range check that names the key (or the enclosing mapping, for a defaulted key).
+  void check(const std::string& key, bool ok, const std::string& what) const {
+    if (!ok) c_.fail(mark(key), path(key), what);
+  }
+
+  double number(const std::string& key, double def, bool allow_inf = false) const {
+    const Value* v = given(key);
+    return v ? as_number(c_, *v, allow_inf) : def;
+  }
+  std::int64_t integer(const std::string& key, std::int64_t def) const {
+    const Value* v = given(key);
+    return v ? as_integer(c_, *v) : def;
+  }
+  bool boolean(const std::string& key, bool def) const {
+    const Value* v = given(key);
+    return v ? as_bool(c_, *v) : def;
+  }
+  std::string text(const std::string& key, const std::string& def) const {
+    const Value* v = given(key);
+    return v ? as_string(c_, *v) : def;
+  }
+  Vec3 vec3(const std::string& key, const Vec3& def) const {
+    const Value* v = given(key);
+    return v ? as_vec3(c_, *v) : def;
+  }
+
+ private:
+  const Ctx& c_;
+  Value self_;
+  std::vector<std::string> allowed_;
+  bool null_is_defaults_;
+  std::vector<std::string> names_;
+  std::vector<Value> entries_;
+};
+
+// A range check that names the key (free form, as the parsers call it).
+inline void check(const Ctx& c, const MapView& m, const std::string& key, bool ok, const std::string& what) {
+  if (!ok) c.fail(m.mark(key), m.path(key), what);
 }
 
 }  // namespace crushbox::yaml_checked

@@ -132,7 +132,7 @@ void Apparatus::apply_stage_params() {
   sim.params.contact.beta_n = sim.params.contact.beta_s = shearing ? cfg.shear_contact_damping : 0.0;
   DampingFrame& fr = sim.params.damping_frame;
   fr = DampingFrame{};
-  if (shearing && cfg.shear_damping_frame == "box_halves") {
+  if (shearing && cfg.shear_damping_frame == ShearDampingFrame::box_halves) {
     fr.split = true;
     fr.z_split = 0.5 * cfg.box_height;  // the gap between the halves
     fr.v_above = Vec3(cfg.shear_velocity, 0, 0);
