@@ -98,17 +98,17 @@ void write_series(h5::Group& parent, const std::string& name, const std::vector<
   col("step", [](const SeriesRow& r) { return r.step; });
   col("time", [](const SeriesRow& r) { return r.time; });
   col("stage", [](const SeriesRow& r) { return r.stage; });
-  col("shear_displacement", [](const SeriesRow& r) { return r.displacement; });
-  col("shear_stress_nominal", [](const SeriesRow& r) { return r.tau_nominal; });
-  col("shear_stress_corrected", [](const SeriesRow& r) { return r.tau_corrected; });
-  col("shear_stress_lower_box", [](const SeriesRow& r) { return r.tau_lower; });
-  col("axial_stress", [](const SeriesRow& r) { return r.sigma_axial; });
+  col("shear_displacement", [](const SeriesRow& r) { return r.shear_displacement; });
+  col("shear_stress_nominal", [](const SeriesRow& r) { return r.shear_stress_nominal; });
+  col("shear_stress_corrected", [](const SeriesRow& r) { return r.shear_stress_corrected; });
+  col("shear_stress_lower_box", [](const SeriesRow& r) { return r.shear_stress_lower_box; });
+  col("axial_stress", [](const SeriesRow& r) { return r.axial_stress; });
   col("height", [](const SeriesRow& r) { return r.height; });
   col("height_change", [](const SeriesRow& r) { return r.height_change; });
   col("porosity", [](const SeriesRow& r) { return r.porosity; });
-  col("particle_count", [](const SeriesRow& r) { return r.particles; });
+  col("particle_count", [](const SeriesRow& r) { return r.particle_count; });
   col("kinetic_energy", [](const SeriesRow& r) { return r.kinetic_energy; });
-  col("unbalanced_force_ratio", [](const SeriesRow& r) { return r.ufr; });
+  col("unbalanced_force_ratio", [](const SeriesRow& r) { return r.unbalanced_force_ratio; });
   col("coordination", [](const SeriesRow& r) { return r.coordination; });
   col("inertial_number", [](const SeriesRow& r) { return r.inertial_number; });
   col("platen_contacts", [](const SeriesRow& r) { return r.platen_contacts; });
@@ -116,7 +116,7 @@ void write_series(h5::Group& parent, const std::string& name, const std::vector<
   col("wall_work", [](const SeriesRow& r) { return r.wall_work; });
   col("damping_work", [](const SeriesRow& r) { return r.damping_work; });
   std::vector<std::int64_t> cr;
-  for (const SeriesRow& r : rows) cr.insert(cr.end(), r.crush, r.crush + 4);
+  for (const SeriesRow& r : rows) cr.insert(cr.end(), r.crush_events, r.crush_events + 4);
   g.write_rows("crush_events", cr, 4);
 }
 
@@ -140,11 +140,13 @@ std::vector<SeriesRow> read_series(const h5::Group& parent, const std::string& n
   rows.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     SeriesRow& r = rows[k];
-    r.step = step[k]; r.time = t[k]; r.stage = stage[k]; r.displacement = u[k]; r.tau_nominal = tn[k];
-    r.tau_corrected = tc[k]; r.sigma_axial = sa[k]; r.height = h[k]; r.height_change = dh[k]; r.porosity = po[k];
-    r.particles = pc[k]; r.kinetic_energy = ke[k]; r.ufr = ufr[k]; r.coordination = z[k]; r.inertial_number = in[k];
-    r.platen_contacts = plc[k]; r.outside = out[k]; r.wall_work = ww[k]; r.damping_work = dw[k]; r.tau_lower = tl[k];
-    for (int c = 0; c < 4; ++c) r.crush[c] = cr[4 * k + c];
+    r.step = step[k]; r.time = t[k]; r.stage = stage[k]; r.shear_displacement = u[k];
+    r.shear_stress_nominal = tn[k]; r.shear_stress_corrected = tc[k]; r.shear_stress_lower_box = tl[k];
+    r.axial_stress = sa[k]; r.height = h[k]; r.height_change = dh[k]; r.porosity = po[k];
+    r.particle_count = pc[k]; r.kinetic_energy = ke[k]; r.unbalanced_force_ratio = ufr[k];
+    r.coordination = z[k]; r.inertial_number = in[k]; r.platen_contacts = plc[k]; r.outside = out[k];
+    r.wall_work = ww[k]; r.damping_work = dw[k];
+    for (int c = 0; c < 4; ++c) r.crush_events[c] = cr[4 * k + c];
   }
   return rows;
 }

@@ -205,15 +205,16 @@ void run_prepare(const LoadedShearConfig& lc, const ShearRunOptions& opt) {
     if (probe) {
       const SeriesRow row = a.measure();
       a.prepare_series.push_back(row);
-      ufr = row.ufr;
+      ufr = row.unbalanced_force_ratio;
       if (a.stage == Stage::consolidate) {
-        const bool stress_ok = std::abs(row.sigma_axial - c.axial_stress) <= c.stress_tolerance * c.axial_stress;
-        if (row.ufr < c.ufr_target && stress_ok) a.finish_consolidation(row);
+        const bool stress_ok = std::abs(row.axial_stress - c.axial_stress) <= c.stress_tolerance * c.axial_stress;
+        if (row.unbalanced_force_ratio < c.ufr_target && stress_ok) a.finish_consolidation(row);
         else if (sim.step_count() - a.stage_start_step >= c.consolidation_max_steps)
           run.fail("consolidation did not converge in consolidation.max_steps = " +
                    std::to_string(c.consolidation_max_steps) + " steps: unbalanced-force ratio " +
-                   std::to_string(row.ufr) + " (target " + std::to_string(c.ufr_target) + "), axial stress " +
-                   std::to_string(row.sigma_axial * 1e-3) + " kPa (target " + std::to_string(c.axial_stress * 1e-3) +
+                   std::to_string(row.unbalanced_force_ratio) + " (target " + std::to_string(c.ufr_target) +
+                   "), axial stress " +
+                   std::to_string(row.axial_stress * 1e-3) + " kPa (target " + std::to_string(c.axial_stress * 1e-3) +
                    ")");
       }
     }
@@ -292,7 +293,7 @@ void run_shear(const LoadedShearConfig& lc, const ShearRunOptions& opt) {
   std::error_code ec;
   std::filesystem::remove(checkpoint_path(opt.out_path), ec);
   double peak = 0.0;
-  for (const SeriesRow& r : a.shear_series) peak = std::max(peak, r.tau_nominal / lc.cfg.axial_stress);
+  for (const SeriesRow& r : a.shear_series) peak = std::max(peak, r.shear_stress_nominal / lc.cfg.axial_stress);
   std::cerr << "crushbox shear: " << total << " steps, u = " << 1e3 * a.displacement() << " mm, peak tau/sigma "
             << peak << ", servo mean |dev| " << 100.0 * a.servo.mean_abs() << " %, max " << 100.0 * a.servo.max_abs
             << " %, local damping work " << (a.wall_work != 0.0 ? -100.0 * a.damping_work / a.wall_work : 0.0)

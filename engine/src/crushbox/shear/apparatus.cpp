@@ -390,31 +390,32 @@ SeriesRow Apparatus::measure(bool need) {
   row.step = sim.step_count();
   row.time = sim.time();
   row.stage = static_cast<std::int32_t>(stage);
-  row.displacement = displacement();
+  row.shear_displacement = displacement();
   double fx = 0.0;
   for (int w : {kUpperXm, kUpperXp, kFlapUpper}) fx += sim.walls[w].force.x();
-  row.tau_nominal = -fx / A;
-  row.tau_corrected = -fx / (W * (W - row.displacement));
+  row.shear_stress_nominal = -fx / A;
+  row.shear_stress_corrected = -fx / (W * (W - row.shear_displacement));
   double fx_lower = 0.0;
   for (int w : {kLowerXm, kLowerXp, kFlapLower}) fx_lower += sim.walls[w].force.x();
-  row.tau_lower = fx_lower / A;
-  row.sigma_axial = sim.walls[kPlaten].force.z() / A;
+  row.shear_stress_lower_box = fx_lower / A;
+  row.axial_stress = sim.walls[kPlaten].force.z() / A;
   row.height = height();
   row.height_change = stage == Stage::shear || stage == Stage::done ? row.height - shear_start_height : 0.0;
   row.porosity = 1.0 - solid_volume() / (A * row.height);
-  row.particles = static_cast<std::int64_t>(sim.particles.size());
+  row.particle_count = static_cast<std::int64_t>(sim.particles.size());
   row.kinetic_energy = sim.kinetic_energy();
   if (need) {
     std::int64_t pairs = 0, pc = 0;
     count_contacts(pairs, pc);
     row.platen_contacts = pc;
-    row.coordination = row.particles ? 2.0 * static_cast<double>(pairs) / static_cast<double>(row.particles) : 0.0;
-    row.ufr = unbalanced_force_ratio();
+    const double n = static_cast<double>(row.particle_count);
+    row.coordination = row.particle_count ? 2.0 * static_cast<double>(pairs) / n : 0.0;
+    row.unbalanced_force_ratio = unbalanced_force_ratio();
   }
   if (stage == Stage::shear)
     row.inertial_number = inertial_number(cfg.shear_velocity, row.height, mean_diameter(), cfg.density, cfg.axial_stress);
   row.outside = count_outside();
-  for (int g = 0; g < 4; ++g) row.crush[g] = crush[g];
+  for (int g = 0; g < 4; ++g) row.crush_events[g] = crush[g];
   row.wall_work = wall_work;
   row.damping_work = damping_work;
   return row;
@@ -488,10 +489,10 @@ void Apparatus::finish_consolidation(const SeriesRow& last) {
   consolidation.time = sim.time();
   consolidation.porosity = last.porosity;
   consolidation.coordination = last.coordination;
-  consolidation.ufr = last.ufr;
-  consolidation.sigma_axial = last.sigma_axial;
+  consolidation.ufr = last.unbalanced_force_ratio;
+  consolidation.sigma_axial = last.axial_stress;
   consolidation.height = last.height;
-  consolidation.particles = last.particles;
+  consolidation.particles = last.particle_count;
   stage = Stage::consolidated;
   stage_start_step = sim.step_count();
   for (Wall& w : sim.walls) w.velocity.setZero();

@@ -41,31 +41,31 @@ std::int64_t growth_steps_for(double duration, double dt);
 double inertial_number(double shear_velocity, double height, double diameter, double density, double stress);
 
 // One row of the measured series.
-struct SeriesRow {
+struct SeriesRow {  // one row of a series group: each member is named as its HDF5 column
   std::int64_t step = 0;
-  double time = 0;             // [s]
+  double time = 0;                      // [s]
   std::int32_t stage = 0;
-  double displacement = 0;     // shear displacement u [m]
-  double tau_nominal = 0;      // shear force / W² [Pa]
-  double tau_corrected = 0;    // shear force / (W·(W − u)) [Pa]
-  double tau_lower = 0;        // x-force the specimen puts on the lower box / W² [Pa]: equals
-                               // tau_nominal in quasi-static equilibrium; the difference is
-                               // what it takes to drive the upper half (local damping acts on
-                               // absolute velocities, so moving particles feel a drag)
-  double sigma_axial = 0;      // platen force / W² [Pa]
-  double height = 0;           // platen height above the bottom [m]
-  double height_change = 0;    // height − height at the start of shear [m]
-  double porosity = 0;
-  std::int64_t particles = 0;
-  double kinetic_energy = 0;   // [J]
-  double ufr = 0;              // unbalanced-force ratio (docs/shear.md)
-  double coordination = 0;     // 2·(particle pairs in contact)/N
-  double inertial_number = 0;  // (v/h)·d̄·√(ρ/σ_target), shear stage only
+  double shear_displacement = 0;        // u [m]
+  double shear_stress_nominal = 0;      // shear force / W² [Pa]
+  double shear_stress_corrected = 0;    // shear force / (W·(W − u)) [Pa]
+  // x-force the specimen puts on the lower box / W² [Pa]: equals the nominal shear stress in
+  // quasi-static equilibrium; the difference is what it takes to drive the upper half (local
+  // damping acts on absolute velocities, so moving particles feel a drag)
+  double shear_stress_lower_box = 0;
+  double axial_stress = 0;              // platen force / W² [Pa]
+  double height = 0;                    // platen height above the bottom [m]
+  double height_change = 0;             // height − height at the start of shear [m]
+  double porosity = 0;                  // [-]
+  std::int64_t particle_count = 0;
+  double kinetic_energy = 0;            // [J]
+  double unbalanced_force_ratio = 0;    // [-] (docs/shear.md)
+  double coordination = 0;              // 2·(particle pairs in contact)/N [-]
+  double inertial_number = 0;           // (v/h)·d̄·√(ρ/σ_target), shear stage only [-]
   std::int64_t platen_contacts = 0;
-  std::int64_t outside = 0;    // particle centres outside the box (must stay 0)
-  std::int64_t crush[4] = {0, 0, 0, 0};  // cumulative crush events by generation 0..3
-  double wall_work = 0;        // work done by the walls on the particles since shear start [J]
-  double damping_work = 0;     // work done by local damping since shear start [J] (< 0: removed)
+  std::int64_t outside = 0;             // particle centres outside the box (must stay 0)
+  std::int64_t crush_events[4] = {0, 0, 0, 0};  // cumulative crush events by generation 0..3
+  double wall_work = 0;                 // work done by the walls on the particles since shear start [J]
+  double damping_work = 0;              // work done by local damping since shear start [J] (< 0: removed)
 };
 
 // A contact and particle snapshot (fabric, SPEC §2.5).
