@@ -186,3 +186,21 @@ def test_variant_crushing_keys_skip_unbreakable_runs_and_typos_are_named():
     keys = json.loads((REPO / "workflow" / "schemas" / "engine_keys.json").read_text())
     errs = Plan(cfg).engine_key_errors(keys)
     assert any(e.startswith("variants.start0.shear.ramp_m:") for e in errs)
+
+
+@pytest.mark.parametrize("where, group", [("run", "unbreakable"), ("variant", "q5.50")])
+def test_the_group_name_decides_unbreakable(where, group):
+    """Unbreakable runs leave crushing.unbreakable to the engine's default (true), breakable
+    groups set false; a `run:` section or a variant that says otherwise is refused."""
+    cfg = load()
+    plan = Plan(cfg)
+    for e in plan.runs:
+        assert (e["config"].get("crushing") or {}).get("unbreakable", True) == (e.get("q0_MPa") is None)
+    if where == "run":
+        cfg = copy.deepcopy(load())
+        cfg["main"]["run"]["crushing"] = {"unbreakable": False}
+    else:
+        cfg = copy.deepcopy(load("study_start"))
+        cfg["variants"]["start0"]["crushing"] = {"unbreakable": True}
+    with pytest.raises(ValueError, match=f"group '{group}': the group name decides it"):
+        Plan(cfg)

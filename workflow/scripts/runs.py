@@ -57,6 +57,16 @@ def unknown_keys(cfg, keys, where: str) -> list[str]:
     return errors
 
 
+def _check_group(name: str, group: str, cfg: dict) -> None:
+    """The group name decides crushing.unbreakable: unbreakable runs leave it to the engine's
+    default (true), breakable groups set false. A `run:` section or a variant that sets it
+    otherwise would shear a group under the wrong name."""
+    unbreakable = (cfg.get("crushing") or {}).get("unbreakable", True)
+    if unbreakable != (group_q0(group) is None):
+        raise ValueError(f"run {name}: crushing.unbreakable is {unbreakable} in a run of group {group!r}: the "
+                         "group name decides it (leave crushing.unbreakable out of `run:` and the variants)")
+
+
 def group_q0(group: str) -> float | None:
     """q0 [MPa] from a group name (`q3.00` -> 3.0), None for `unbreakable`."""
     m = GROUP_RE.match(group)
@@ -131,6 +141,7 @@ class Plan:
         crushing = self._crushing(group, scaling)
         if crushing is not None:
             cfg["crushing"] = crushing
+        _check_group(name, group, cfg)
         return {
             "name": name, "kind": kind, "group": group, "q0_MPa": group_q0(group),
             "sigma_kPa": sigma, "seed": int(seed), "shear_velocity_mm_s": v0 * factor,
@@ -145,6 +156,7 @@ class Plan:
         e = self._shear_entry(f"{vname}_{group}_s{_stress(sigma)}_seed{seed}", "variant", group, sigma, seed)
         keys = {k: v for k, v in over.items() if k != "crushing" or group_q0(group) is not None}
         e["config"] = deep_merge(e["config"], keys)
+        _check_group(e["name"], group, e["config"])
         v = float(e["config"].get("shear", {}).get("velocity_mm_s", 50.0))
         e["velocity_factor"] = v / e["shear_velocity_mm_s"]
         e["shear_velocity_mm_s"] = v
