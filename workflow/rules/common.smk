@@ -70,12 +70,12 @@ def protocol_outputs():
     """Every table of the profile's protocol study and every comparison it lists."""
     tables = ["ensemble"] + list(config.get("variants") or {})
     out = [f"{P}/protocol/{t}.{ext}" for t in tables for ext in ("csv", "md")]
-    pairs = config.get("compare", [])
-    for a, b in pairs:
-        if "/" in b:
-            raise WorkflowError(f"compare [{a}, {b}]: only the first table may be another study's (PROFILE/TABLE)")
     out += [f"{P}/protocol/{t}_curves.csv" for t in tables]
-    return out + [f"{P}/protocol/{b}_vs_{a.replace('/', '.')}.{ext}" for a, b in pairs for ext in ("md", "png")]
+    try:
+        stems = PLAN.comparison_stems()
+    except ValueError as e:
+        raise WorkflowError(str(e))
+    return out + [f"{P}/protocol/{stem}.{ext}" for stem in stems for ext in ("md", "png")]
 
 
 def protocol_study_file(suffix):

@@ -163,6 +163,16 @@ class Plan:
         e["variant"] = vname
         return e
 
+    def comparison_stems(self) -> list[str]:
+        """Output stems B_vs_A of the profile's `compare` pairs [A, B]; A may be another
+        study's table, PROFILE/TABLE, whose stem part is PROFILE.TABLE."""
+        stems = []
+        for a, b in self.config.get("compare") or []:
+            if "/" in b:
+                raise ValueError(f"compare [{a}, {b}]: only the first table may be another study's (PROFILE/TABLE)")
+            stems.append(f"{b}_vs_{a.replace('/', '.')}")
+        return stems
+
     def variant_summaries(self, table: str) -> list[str]:
         """Summaries of one protocol table: `ensemble` = the main matrix of every seed (kinds main
         and ensemble), else the runs of variants.<table> (aliases resolved)."""
