@@ -1,4 +1,4 @@
-"""Contact force fabric: rose diagrams and their second-order Fourier anisotropy (SPEC §2.5).
+"""Contact force fabric: rose diagrams and their second-order Fourier anisotropy (docs/spec.md §2.5).
 
 Angles: in the 'xz' (vertical) projection θ = atan2(n_z, n_x), measured from +x towards +z
 (θ = 90° is vertical); in the 'xy' (horizontal) projection θ = atan2(n_y, n_x). Forces in N.

@@ -15,10 +15,10 @@ from typing import Sequence
 
 import numpy as np
 
-# Particle diameters by generation [m] (SPEC §2.3): 5.0 → 3.15 → 1.98 → 1.25 → 0.79 mm.
+# Particle diameters by generation [m] (docs/spec.md §2.3): 5.0 → 3.15 → 1.98 → 1.25 → 0.79 mm.
 GENERATION_DIAMETERS = (5.0e-3, 3.15e-3, 1.98e-3, 1.25e-3, 0.79e-3)
 # A fragment is born with (√6 − 2) of its parent's radius and grows to 4^(−1/3) of it
-# (SPEC §2.3); a particle caught mid-growth lies between those two sizes.
+# (docs/spec.md §2.3); a particle caught mid-growth lies between those two sizes.
 CHILD_BIRTH_RATIO = math.sqrt(6.0) - 2.0
 # Margin below a class's birth size for its lower edge [-]: absorbs rounding of stored radii;
 # small enough that full-grown fragments of the next class (10 % below the edge) stay out.
@@ -264,7 +264,7 @@ def size_class_edges(diameters: Sequence[float] = GENERATION_DIAMETERS) -> np.nd
 
     Class k ≥ 1 starts at the size a fragment of that class has at birth, (√6 − 2)·d_(k−1),
     less SIZE_CLASS_MARGIN: a fragment still growing towards its class size (radius ramp,
-    SPEC §2.3) counts in its class, and a full-grown fragment of the next class
+    docs/spec.md §2.3) counts in its class, and a full-grown fragment of the next class
     (4^(−1/3)·d_k ≈ 0.40·d_(k−1), below 0.44·d_(k−1)) in the next. Class 0 (the originals,
     which never grow) starts at the geometric mean of d_0 and d_1; the last class reaches 0.
     """
@@ -291,10 +291,10 @@ def expected_crushed_fraction_bounds(fraction_ref: float, q0_ref: float, q0: flo
                                      m: float) -> dict:
     """What Weibull strengths imply for group q0 from the crushed fraction [-] measured
     at q0_ref (q0 and q0_ref in one unit, e.g. MPa: only their ratio enters), were the stress
-    histories Q_i the same in both groups (SPEC §4 note).
+    histories Q_i the same in both groups (docs/spec.md §4 note).
 
     With survival exp(−(d/d0)³·(Q_i/q0)^m) every exponent scales by k = (q0_ref/q0)^m.
-    - 'linear': k·F_ref, the SPEC's bound (1 − e^(−x) is concave in x);
+    - 'linear': k·F_ref, the bound of docs/spec.md §4 (1 − e^(−x) is concave in x);
     - 'jensen': 1 − (1 − F_ref)^k, sharper: y ↦ 1 − (1 − y)^k is convex for k < 1, so the
       mean over particles is at least its value at the mean crushed probability F_ref
       (equality when all originals see the same Q). For k > 1 (q0 < q0_ref) both are upper

@@ -23,12 +23,12 @@ import io
 import json
 import math
 import sys
-from pathlib import Path
 
 from analysis.atomic import write_text_atomic
 
 GROUP_UNBREAKABLE = "unbreakable"
 NO_EFFECT_SE = 2.0  # "no effect": |difference of means| < 2 standard errors of the difference
+NO_EFFECT, DIFFERS, TOO_FEW = "no effect", "differs", "too few seeds"
 FIELDS = ["group", "sigma_kPa", "measure", "unit", "n", "mean", "sd", "se", "seeds"]
 
 
@@ -56,6 +56,7 @@ def measures(s: dict) -> dict[str, tuple[float | None, str]]:
                 out[f"crushed_fraction_by_{1e3 * u:g}mm"] = (row["fraction"], "-")
         out["onset_mm"] = (_mm(c.get("onset_displacement_m")), "mm")
         out["first_event_mm"] = (_mm(c.get("first_event_displacement_m")), "mm")
+        out["crushed_fraction"] = (c.get("crushed_fraction"), "-")   # at the end of shear
         out["crushed_twice_fraction"] = (c.get("crushed_twice_fraction"), "-")
         st = s.get("start") or {}
         out["start_crushes"] = (st.get("crushes_in_window"), "-")
@@ -125,25 +126,39 @@ def read_table(path: str) -> dict[tuple, dict]:
         rows = list(csv.DictReader(f))
     if rows and set(FIELDS) - set(rows[0]):
         raise ValueError(f"{path}: not a protocol table (columns {', '.join(FIELDS)})")
+    return keyed(rows)
+
+
+def keyed(rows: list[dict]) -> dict[tuple, dict]:
+    """Table rows (of `table`, or read back from its CSV) as {(group, stress, measure): cell},
+    the form `compare` takes."""
     out = {}
     for r in rows:
         out[(r["group"], float(r["sigma_kPa"]), r["measure"])] = {
             "unit": r["unit"], "n": int(r["n"]), "mean": float(r["mean"]),
-            "se": float(r["se"]) if r["se"] else None}
+            "se": None if r["se"] in (None, "") else float(r["se"])}
     return out
 
 
+def ensemble_test(a: dict, b: dict) -> tuple[float, float | None, str]:
+    """The ensemble test of docs/protocol.md on two cells {n, mean, se}: (difference of the
+    means b − a, its standard error √(se_a² + se_b²), verdict). "too few seeds" below 2
+    seeds on either side; "no effect" when |difference| < 2 standard errors of the
+    difference (or both sides have no scatter and equal means); "differs" otherwise."""
+    d = b["mean"] - a["mean"]
+    if a["se"] is None or b["se"] is None or a["n"] < 2 or b["n"] < 2:
+        return d, None, TOO_FEW
+    se = math.hypot(a["se"], b["se"])
+    # no scatter on either side (e.g. nothing crushed twice): equal means are no effect
+    return d, se, NO_EFFECT if abs(d) < NO_EFFECT_SE * se or (se == 0.0 and d == 0.0) else DIFFERS
+
+
 def compare(a: dict, b: dict) -> list[dict]:
+    """`ensemble_test` on every (group, stress, measure) in both keyed tables, B against A."""
     rows = []
     for key in [k for k in a if k in b]:
         ra, rb = a[key], b[key]
-        d = rb["mean"] - ra["mean"]
-        if ra["se"] is None or rb["se"] is None or ra["n"] < 2 or rb["n"] < 2:
-            se, verdict = None, "too few seeds"
-        else:
-            se = math.hypot(ra["se"], rb["se"])
-            # no scatter on either side (e.g. nothing crushed twice): equal means are no effect
-            verdict = "no effect" if abs(d) < NO_EFFECT_SE * se or (se == 0.0 and d == 0.0) else "differs"
+        d, se, verdict = ensemble_test(ra, rb)
         rows.append({"group": key[0], "sigma_kPa": key[1], "measure": key[2], "unit": ra["unit"],
                      "n_a": ra["n"], "mean_a": ra["mean"], "n_b": rb["n"], "mean_b": rb["mean"],
                      "difference": d, "se_difference": se,

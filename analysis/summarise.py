@@ -116,6 +116,16 @@ def _specimen(initial: dict | None, box_width: float, params: dict) -> dict | No
             "interior_porosity_range": _f(p["interior_range"])}
 
 
+def _peak_residual(u: np.ndarray, tau: np.ndarray, sigma: float, params: dict) -> dict:
+    """Peak (on the curve smoothed over `smooth_mm`) and residual (mean over the last
+    `residual_fraction` of the displacement) of one shear-stress column [Pa], and τ/σ of each."""
+    tau_peak, u_peak = metrics.peak(u, tau, params["smooth_mm"] * 1e-3)
+    tau_res = metrics.residual(u, tau, params["residual_fraction"])
+    return {"peak": {"tau_Pa": _f(tau_peak), "displacement_m": _f(u_peak),
+                     "ratio": _f(metrics.stress_ratio(tau_peak, sigma)), "raw_tau_Pa": _f(tau.max())},
+            "residual": {"tau_Pa": _f(tau_res), "ratio": _f(metrics.stress_ratio(tau_res, sigma))}}
+
+
 def summarise(r: ShearResult, params: dict) -> dict:
     """The summary dict of one result (see the module docstring for units)."""
     s = r.series
@@ -128,9 +138,8 @@ def summarise(r: ShearResult, params: dict) -> dict:
         raise ValueError(f"{r.path}: empty /series (shear not run?)")
     tau = np.asarray(s["shear_stress_nominal"], dtype=float)
     sigma = r.axial_stress
-    window = params["smooth_mm"] * 1e-3
-    tau_peak, u_peak = metrics.peak(u, tau, window)
-    tau_res = metrics.residual(u, tau, params["residual_fraction"])
+    stress = _peak_residual(u, tau, sigma, params)
+    lower = s.get("shear_stress_lower_box")
     ev = r.crush_events
     # The first series row is written after the first step of shear.
     first_step = int(np.asarray(s["step"])[0]) if "step" in s else -1
@@ -159,10 +168,10 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "params": dict(params),
         "particles": {"original_count": n0, "final_count": int(len(final_d))},
         "consolidation": {k: v if isinstance(v, int) else _f(v) for k, v in r.consolidation.items()},
-        "peak": {"tau_Pa": _f(tau_peak), "displacement_m": _f(u_peak),
-                 "ratio": _f(metrics.stress_ratio(tau_peak, sigma)),
-                 "raw_tau_Pa": _f(tau.max())},
-        "residual": {"tau_Pa": _f(tau_res), "ratio": _f(metrics.stress_ratio(tau_res, sigma))},
+        "peak": stress["peak"], "residual": stress["residual"],
+        # the same of the stress carried across the shear plane into the fixed lower half
+        # (docs/shear.md, "Damping while shearing"); None in results without the column
+        "lower_box": None if lower is None else _peak_residual(u, np.asarray(lower, dtype=float), sigma, params),
         "height_change": metrics.height_change_stats(s["height_change"]),
         "crushing": {
             "events": int(len(ev["generation"])),
@@ -207,7 +216,7 @@ def summarise(r: ShearResult, params: dict) -> dict:
                                         r.box_width, r.box_height / 2, params["trailing_wall_band_mm"] * 1e-3),
         "servo": {k: v if isinstance(v, int) else _f(v) for k, v in r.servo.items()},
         "inertial_number": _inertial(s),
-        # Solid volume after / before shear: fragments conserve volume once grown (SPEC §2.3).
+        # Solid volume after / before shear: fragments conserve volume once grown (docs/spec.md §2.3).
         "volume_balance": _f(np.sum(final_d ** 3) / np.sum((2 * initial["r"]) ** 3))
         if initial is not None else None,
         # The engine's own balances and energy bookkeeping (/crushing; docs/shear.md): mass

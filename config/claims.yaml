@@ -1,5 +1,5 @@
 # Thresholds of the claims checker (analysis/claims/; definitions in docs/claims.md), loaded
-# by analysis/config.py. Chosen from the paper's words (SPEC §4, paper §3) and from the
+# by analysis/config.py. Chosen from the paper's words (docs/spec.md §4, paper §3) and from the
 # statistics of the ensemble, not tuned to results: a failing claim is a finding. The
 # workflow copies this file into the manifest's "claims" dict; the checker falls back to this
 # file when it is absent. Units are in the key names.
@@ -81,7 +81,7 @@ run_checks:
   # The servo must hold the axial stress: mean |sigma - sigma_target| / sigma_target at most
   # 5 %, five times the servo's aim of 1 % (docs/shear.md).
   servo_mean_abs_deviation_max: 0.05
-  # Quasi-static: median inertial number over the shear at most SPEC §2.4's bound, 1e-3.
+  # Quasi-static: median inertial number over the shear at most docs/spec.md §2.4's bound, 1e-3.
   inertial_number_max: 1.0e-3
   # Local damping's share of the walls' work (analysis/metrics.py damping_work_fraction) at
   # most 5 %: docs/shear.md "Damping while shearing" measures the rate test passing at a
@@ -108,7 +108,7 @@ C4:
   crushed_min: 0.90
   # "approximately 20 % of the particles were crushed twice"; the range is 20 % ± about_rel.
   twice_about: 0.20
-  # Groups compared in the C3/C4 tension note (SPEC §4): the Weibull consequence of the
+  # Groups compared in the C3/C4 tension note (docs/spec.md §4): the Weibull consequence of the
   # q3.00 crushed fraction for the stronger groups.
   tension_groups: [q3.75, q4.50, q5.00, q5.50]
 C5:

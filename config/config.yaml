@@ -1,9 +1,9 @@
-# The paper profile (SPEC §1–2.4): the full test matrix at the paper's geometry, quasi-static.
+# The paper profile (docs/spec.md §1–2.4): the full test matrix at the paper's geometry, quasi-static.
 # Snakemake loads this file first; a profile overlay given with --configfile (config/profiles/)
 # is merged on top of it key by key (mappings merge, lists and values replace).
 # Keys: workflow/schemas/config.schema.yaml; how to run: docs/workflow.md.
 # Engine run keys under `run:` are docs/shear.md's; every key not given takes its default
-# there ([paper]/[SPEC] values), and the result files echo them all.
+# there (the paper's values and those decided in docs/spec.md), and the result files echo them all.
 
 profile: paper                 # outputs under results/<profile>/
 description: >-
@@ -17,7 +17,7 @@ threads:                       # engine threads per job (crushbox --threads), Sn
   shear: 1
   validation: 2
 
-main:                          # SPEC §1 test matrix: every group shears the same specimen per stress
+main:                          # docs/spec.md §1 test matrix: every group shears the same specimen per stress
   groups: [unbreakable, q3.00, q3.75, q4.50, q5.00, q5.50]
   axial_stresses_kPa: [150, 200, 250, 300]
   seeds: [1]                   # specimen seeds of the whole matrix (claims: ensembles, paired per seed)
@@ -25,14 +25,11 @@ main:                          # SPEC §1 test matrix: every group shears the sa
     box: {width_mm: 88, height_mm: 56}
     specimen: {porosity: 0.455, diameter_mm: 5.0, density_kg_m3: 2650}
     consolidation: {ufr_target: 1.0e-5}
-    # 12.5 mm/s at SPEC's local damping 0.7 (docs/shear.md, "Damping while shearing"): issue
-    # 6's test (peak and residual tau/sigma within 2 % when the rate is halved) failed at 50
-    # mm/s (residual +33 %) and at 25 mm/s (peak -4.1 %, residual -19 %; 150 kPa,
-    # unbreakable, measured 2026-12-13 on the graded specimens of before c43afbc), so the
-    # default is halved twice, as the issue prescribes. 12.5 against 6.25 mm/s is not
-    # measured. A lower damping (0.1) removed the rate effect for unbreakable specimens but
-    # cannot be used: breakable specimens then lose the axial stress when crushes release
-    # energy (250 kPa, q0 5.5 MPa: the platen fell to 7-200 kPa within 0.15 mm).
+    # 12.5 mm/s at local damping 0.7 (docs/spec.md §2.1): a quarter of the engine's default,
+    # because halving 50 and then 25 mm/s still moved τ/σ. The measurements, and why a lower
+    # damping cannot stand in for a lower velocity (breakable specimens lose the axial
+    # stress), are in docs/shear.md, "Damping while shearing"; whether 12.5 mm/s is slow
+    # enough is the rate study's question (the `rate` block below, docs/spec.md §2.4).
     shear: {velocity_mm_s: 12.5, displacement_mm: 17.6, local_damping: 0.7}
     output: {series_every_mm: 0.05, snapshots_mm: [0, 8.8, 17.6]}
 
@@ -41,15 +38,15 @@ crushing:                      # breakable groups (docs/pipeline.md); q0_MPa com
   d0_mm: 3.0
   d_lim_mm: 1.0
   deterministic: false
-  # Children grow over 7.5 ms of simulated time (about 100,000 steps at dt 7.53e-8 s), i.e.
-  # 0.094 mm of shear at 12.5 mm/s (docs/shear.md). A duration, not a step count: it keeps
-  # its meaning when dt, the stiffness or the shear rate change. Profiles with a faster
-  # shear shorten it (from 0.375 mm, its span at 50 mm/s) so that the growth spans a
-  # comparable displacement.
+  # Children grow over 7.5 ms of simulated time (docs/spec.md §2.3; about 100,000 steps at
+  # dt 7.53e-8 s, 0.094 mm of shear at 12.5 mm/s). A duration, not a step count, so that it
+  # keeps its meaning when dt, the stiffness or the shear rate change; profiles with a faster
+  # shear shorten it so that the growth spans a comparable displacement (docs/crushing_results.md,
+  # "Growth duration against shear rate").
   growth_ms: 7.5
   inertial_mass_scaling: true
 
-validation:                    # SPEC §1 large direct shear test on granite (config/runs/validation_*.yaml)
+validation:                    # docs/spec.md §1 large direct shear test on granite (config/runs/validation_*.yaml)
   enabled: true
   axial_stresses_kPa: [100, 200, 300]
   run:
@@ -57,7 +54,7 @@ validation:                    # SPEC §1 large direct shear test on granite (co
     specimen:
       porosity: 0.46
       density_kg_m3: 2680      # granite, relative density 2.68 [paper]
-      gradation:               # [decided] SPEC §1 sieve table, % passing by mass
+      gradation:               # [decided] docs/spec.md §1 sieve table, % passing by mass
         - {size_mm: 45,   percent_passing: 100}
         - {size_mm: 40,   percent_passing: 90}
         - {size_mm: 31.5, percent_passing: 70}
@@ -66,15 +63,14 @@ validation:                    # SPEC §1 large direct shear test on granite (co
         - {size_mm: 16,   percent_passing: 25}
         - {size_mm: 12.5, percent_passing: 12}
         - {size_mm: 10,   percent_passing: 0}
-    # Compaction with the engine's friction 0.25, as the main runs. Porosity 0.46 is looser
-    # than this gradation can stand: at any compaction friction (0.25, 0.5, 1.0) it reaches H
-    # unjammed and settles under the servo to 0.43-0.44. Frictionless compaction (until
-    # 2026-12-13) left it graded (interior layers 0.44 at the bottom to 0.35 above mid-height)
-    # at 0.42 and coordination 1.7 (docs/shear_results.md, "The validation specimen").
-    shear: {velocity_mm_s: 12.5, displacement_mm: 50, local_damping: 0.7}  # as main (unmeasured for this box)
+    # Compacted with the engine's friction 0.25, as the main runs: frictionless compaction
+    # leaves this gradation graded in height. Porosity 0.46 is looser than the gradation can
+    # stand, so the servo settles it to about 0.44; the measurements are in
+    # docs/shear_results.md, "The validation specimen".
+    shear: {velocity_mm_s: 12.5, displacement_mm: 50, local_damping: 0.7}  # as main; its rate effect is not measured
     output: {series_every_mm: 0.25, snapshots_mm: [0, 25, 50]}
 
-rate:                          # issue 6: rate independence, default velocity x factors
+rate:                          # rate independence (docs/spec.md §2.4): default velocity x factors
   enabled: true
   groups: [q3.00, unbreakable]
   axial_stress_kPa: 150

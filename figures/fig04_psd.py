@@ -17,7 +17,7 @@ def main(argv=None):
     fig, ax = plt.subplots(figsize=(4.2, 3.2))
     g0 = runs[0].load().gradation
     ax.plot(g0["size"] * 1e3, g0["target_passing"] * 100, color="black", linewidth=2.0, marker="o",
-            markersize=5, markerfacecolor="white", label="target (sieve table, SPEC §1)", zorder=3)
+            markersize=5, markerfacecolor="white", label="target (sieve table, docs/spec.md §1)", zorder=3)
     for r in runs:
         g = r.load().gradation
         n = int(r.load().consolidation.get("particles", 0))
@@ -34,11 +34,11 @@ def main(argv=None):
     ax.set_ylabel("passing by mass (%)")
     ax.legend(loc="lower right")
     style.note(fig, "The laboratory gradation curve (paper's Fig. 4) is not published as numbers; "
-               "the target is the decided table of SPEC §1.")
+               "the target is the decided table of docs/spec.md §1.")
     fig.subplots_adjust(bottom=0.2)
     caption = ("Particle size distribution of the validation specimen (large direct shear box "
                "500 × 500 × 300 mm): percentage passing by mass against particle size on a log axis. "
-               "Black: the target sieve table (SPEC §1, a decided stand-in, since the paper's laboratory "
+               "Black: the target sieve table (docs/spec.md §1, a decided stand-in, since the paper's laboratory "
                "curve is not published as numbers); coloured: the gradation the engine generated for each "
                "validation specimen (sizes inside each sieve interval from a truncated Gaussian).")
     common.finish(fig, args, STEM, caption, runs, m)

@@ -19,7 +19,7 @@ def main(argv=None):
     for r in runs:
         res = r.load()
         u, tau = common.curve(res, "shear_stress_nominal", 1e-3)
-        pk = common.peak(res, m)
+        pk = common.peak(r)
         peaks.append((r.sigma_kPa, pk[1] * 1e-3))
         c = style.sigma_colour(r.sigma_kPa)
         ax.plot(u, tau, color=c, label=style.sigma_label(r.sigma_kPa))
@@ -45,7 +45,7 @@ def main(argv=None):
     style.panel_title(axe, 1, "linear envelope of the peaks")
     style.note(fig, "Laboratory curves (paper's Fig. 5) not available as numbers: only the numerical curves are shown.")
     fig.subplots_adjust(bottom=0.22, wspace=0.3)
-    extra = common.peak_note(m) + ("" if fit is None else " " + (
+    extra = common.peak_note(runs, m) + ("" if fit is None else " " + (
         f"Envelope of the peaks: friction angle φ = {fit['friction_angle_deg']:.2f}°, cohesion c = "
         f"{fit['cohesion_Pa'] * 1e-3:.2f} kPa (least squares over {len(s)} axial stresses, R² = {fit['r2']:.3f})."))
     caption = ("Validation against the paper's large direct shear test (box 500 × 500 × 300 mm, "

@@ -23,7 +23,7 @@ def main(argv=None):
     tmax = 0.0
     for g in common.groups(runs):
         grs = [r for r in runs if r.group == g]
-        pts = [(r.sigma_kPa, *common.peak(r.load(), m)) for r in grs]
+        pts = [(r.sigma_kPa, *common.peak(r)) for r in grs]
         s = np.array([p[0] for p in pts])
         t = np.array([p[2] for p in pts]) * 1e-3
         tmax = max(tmax, t.max())
@@ -50,7 +50,7 @@ def main(argv=None):
                "(unbreakable and characteristic strength q0), markers joined by dotted lines, with the "
                "least-squares Mohr–Coulomb line τ = c + σn·tan φ of each group (solid; φ and c in the "
                "legend).")
-    extra = (common.peak_note(m) + " Curvature: the quadratic coefficient times the squared stress range "
+    extra = (common.peak_note(runs, m) + " Curvature: the quadratic coefficient times the squared stress range "
              "over the mean τ (analysis.metrics.envelope_fit; negative = flattening at high stress).\n\n"
              + "\n".join(fits) + "\n\nPeaks:\n\n" + "\n".join(table))
     common.finish(fig, args, STEM, caption, runs, m, extra)

@@ -4,7 +4,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from figures import common  # noqa: E402
+from figures.fig13_rose_vertical import rose_figure  # noqa: E402
 
 if __name__ == "__main__":
-    common.rose_figure("xy", "fig14_rose_horizontal", "horizontal")
+    rose_figure("xy", "fig14_rose_horizontal", "horizontal")

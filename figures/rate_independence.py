@@ -1,30 +1,27 @@
 #!/usr/bin/python3
-"""Rate independence (issue 6, SPEC §2.4): the manifest's kind 'rate' runs, one row of panels
-per group and axial stress, τ/σ, height change and crushed originals against displacement for
-each velocity factor; peak and residual τ/σ per factor with their change against the default
-rate (factor 1), and the SPEC §2.4 verdict "peak and residual τ/σ change by < 2 % when the
-rate is halved" per group. Writes rate_independence.{png,pdf,caption.md,json}.
+"""Rate independence (issue 6, docs/spec.md §2.4): the manifest's kind 'rate' runs, one row of
+panels per group and axial stress, τ/σ, height change and crushed originals against
+displacement for each velocity factor; peak and residual τ/σ per run (from the summaries)
+and the verdict of analysis.rate — the seed-ensemble test of analysis.protocol between the
+default rate (factor 1) and half of it — which this figure only draws and reports.
+Writes rate_independence.{png,pdf,caption.md,json}.
 
-τ is the series' shear_stress_nominal (force on the upper half, SPEC §2.4's τ). Where the
-result has shear_stress_lower_box (the stress carried across the shear plane) it is drawn
+τ is the series' shear_stress_nominal (force on the upper half, docs/spec.md §2.4's τ). Where
+the result has shear_stress_lower_box (the stress carried across the shear plane) it is drawn
 dashed beside it and its numbers are reported too: local damping on absolute velocities adds
-a rate-dependent drag to the upper-box force (README, "Known physics caveat").
+a rate-dependent drag to the upper-box force (docs/shear.md, "Damping while shearing").
 """
 from __future__ import annotations
 
 import math
-import re
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from analysis import metrics  # noqa: E402
+from analysis import rate  # noqa: E402
 from figures import common, style  # noqa: E402
 
 STEM = "rate_independence"
-TOLERANCE = 0.02        # SPEC §2.4: peak and residual τ/σ change by < 2 % when the rate is halved
-DEFAULT_FACTOR = 1.0
-HALVED_FACTOR = 0.5
 LOWER = "shear_stress_lower_box"
 FACTOR_COLOURS = {0.5: "#1f77b4", 1.0: "#000000", 2.0: "#d62728"}
 
@@ -33,65 +30,29 @@ def factor_colour(f: float) -> str:
     return FACTOR_COLOURS.get(f, "#7f7f7f")
 
 
-def velocity_factor(run: common.Run, manifest: common.Manifest) -> float:
-    """The run's velocity factor: the manifest's `velocity_factor`, else its name (`_x0.5`)."""
-    f = common.entry(manifest, run).get("velocity_factor")
-    if f is None:
-        m = re.search(r"_x([0-9.]+)$", run.name)
-        if not m:
-            raise SystemExit(f"{manifest.path}: rate run {run.name} has no velocity_factor")
-        f = m.group(1)
-    return float(f)
+def run_row(r: common.Run, ref: common.Run | None) -> dict:
+    """One run's numbers (its summary's) and their change against the default-rate run of the
+    same seed (descriptive: the verdict is the ensemble test's)."""
+    s = r.summary_data()
+    row = {"run": r.name, "seed": r.seed, "factor": r.velocity_factor, "shear_velocity_mm_s": r.shear_velocity_mm_s,
+           "alias_of": r.entry.get("alias_of"), "inertial_number_max": common.inertial_number(r)[1],
+           "damping_work_fraction": (s.get("engine_balances") or {}).get("damping_work_fraction"),
+           "upper_box": common.ratio_numbers(r), "lower_box": common.ratio_numbers(r, lower_box=True)}
+    for key, lower in (("upper_box", False), ("lower_box", True)):
+        base = None if ref is None else common.ratio_numbers(ref, lower_box=lower)
+        if row[key] is not None:
+            row[key]["peak_change"] = common.rel_change(row[key]["peak"], base and base["peak"])
+            row[key]["residual_change"] = common.rel_change(row[key]["residual"], base and base["residual"])
+    return row
 
 
-def verdict(numbers: dict[float, dict | None], tol: float = TOLERANCE) -> dict:
-    """SPEC §2.4 on one group: the relative change of peak and residual τ/σ from the default
-    rate (factor 1) to half of it (factor 0.5); pass when both are below tol in magnitude.
-    numbers: {factor: {"peak": .., "residual": ..} or None}."""
-    ref, half = numbers.get(DEFAULT_FACTOR), numbers.get(HALVED_FACTOR)
-    out = {"criterion": f"|Δ peak τ/σ| and |Δ residual τ/σ| < {tol:.0%} from {DEFAULT_FACTOR:g}× to "
-                        f"{HALVED_FACTOR:g}× the default rate", "tolerance": tol,
-           "peak_change": None, "residual_change": None}
-    if ref is None or half is None:
-        missing = [f"{f:g}×" for f, v in ((DEFAULT_FACTOR, ref), (HALVED_FACTOR, half)) if v is None]
-        return out | {"verdict": "not evaluable", "reason": f"no {' and no '.join(missing)} run"}
-    dp = common.rel_change(half["peak"], ref["peak"])
-    dr = common.rel_change(half["residual"], ref["residual"])
-    out.update(peak_change=dp, residual_change=dr)
-    if dp is None or dr is None:
-        return out | {"verdict": "not evaluable", "reason": "default-rate value is zero"}
-    ok = abs(dp) < tol and abs(dr) < tol
-    return out | {"verdict": "pass" if ok else "fail",
-                  "reason": f"peak {common.pct(dp)}, residual {common.pct(dr)}; limit ±{100 * tol:g} %"}
-
-
-def study(manifest: common.Manifest, runs: list[common.Run]) -> list[dict]:
-    """One dict per (group, axial stress): its runs by factor, the numbers and the verdicts."""
+def study(runs: list[common.Run]) -> list[dict]:
+    """analysis.rate.study per (group, axial stress), with each run's row for the tables."""
     out = []
-    for g in common.groups(runs):
-        for s in common.sigmas([r for r in runs if r.group == g]):
-            members = sorted((r for r in runs if r.group == g and r.sigma_kPa == s),
-                             key=lambda r: velocity_factor(r, manifest))
-            rates, upper, lower = [], {}, {}
-            for r in members:
-                f = velocity_factor(r, manifest)
-                up, lo = common.ratio_numbers(r, manifest), common.ratio_numbers(r, manifest, LOWER)
-                upper[f], lower[f] = up, lo
-                rates.append({"run": r.name, "factor": f, "shear_velocity_mm_s": r.shear_velocity_mm_s,
-                              "alias_of": common.entry(manifest, r).get("alias_of"),
-                              "inertial_number_max": common.inertial_number(r.load())[1],
-                              "damping_work_fraction": metrics.damping_work_fraction(r.load().crushing_summary),
-                              "upper_box": up, "lower_box": lo})
-            for row in rates:
-                for key, nums in (("upper_box", upper), ("lower_box", lower)):
-                    ref = nums.get(DEFAULT_FACTOR)
-                    if row[key] is not None:
-                        row[key]["peak_change"] = common.rel_change(row[key]["peak"], ref and ref["peak"])
-                        row[key]["residual_change"] = common.rel_change(row[key]["residual"], ref and ref["residual"])
-            has_lower = all(v is not None for v in lower.values())
-            out.append({"group": g, "sigma_kPa": s, "runs": members, "rates": rates,
-                        "verdict": verdict(upper),
-                        "lower_box_verdict": verdict(lower) if has_lower else None})
+    for cell in rate.study(runs):
+        members = [r for f in sorted(cell["factors"]) for r in cell["factors"][f]]
+        refs = {r.seed: r for r in cell["factors"].get(rate.DEFAULT_FACTOR, [])}
+        out.append(cell | {"runs": members, "rates": [run_row(r, refs.get(r.seed)) for r in members]})
     return out
 
 
@@ -108,36 +69,42 @@ def _clean(x):
 
 def json_table(manifest: common.Manifest, groups: list[dict], status: str) -> dict:
     return _clean({"profile": manifest.profile, "commit": manifest.commit, "status": status,
-                   "tolerance": TOLERANCE, "default_factor": DEFAULT_FACTOR, "halved_factor": HALVED_FACTOR,
+                   "test": "analysis.rate (the ensemble test of analysis.protocol)",
+                   "default_factor": rate.DEFAULT_FACTOR, "halved_factor": rate.HALVED_FACTOR,
+                   "measures": list(rate.RATE_MEASURES),
                    "stress_ratio": "shear_stress_nominal / target axial stress (upper box); "
                                    "lower_box: shear_stress_lower_box / target axial stress",
-                   "groups": [{k: v for k, v in g.items() if k != "runs"} for g in groups]})
+                   "groups": [{k: v for k, v in g.items() if k not in ("runs", "factors")} for g in groups]})
 
 
 def caption_tables(groups: list[dict]) -> str:
     def val(d, k, f="{:.3f}"):
         return "–" if d is None or d.get(k) is None else f.format(d[k])
 
-    t = ["| group | σn (kPa) | rate | v (mm/s) | I max | damping work / wall work | peak τ/σ | Δ peak | "
+    t = ["| group | σn (kPa) | seed | rate | v (mm/s) | I max | damping work / wall work | peak τ/σ | Δ peak | "
          "residual τ/σ | Δ residual | lower box: peak | Δ | residual | Δ |",
-         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+         "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for g in groups:
         for row in g["rates"]:
             up, lo = row["upper_box"], row["lower_box"]
-            t.append(f"| {g['group']} | {g['sigma_kPa']:g} | {row['factor']:g}× | "
+            t.append(f"| {g['group']} | {g['sigma_kPa']:g} | {row['seed']} | {row['factor']:g}× | "
                      f"{common._fmt(row['shear_velocity_mm_s'], '{:g}')} | {common._fmt(row['inertial_number_max'])} | "
                      f"{common.pct(row['damping_work_fraction'], '{:.1f} %')} | {val(up, 'peak')} | {common.pct(up and up.get('peak_change'))} | {val(up, 'residual')} | "
                      f"{common.pct(up and up.get('residual_change'))} | {val(lo, 'peak')} | "
                      f"{common.pct(lo and lo.get('peak_change'))} | {val(lo, 'residual')} | "
                      f"{common.pct(lo and lo.get('residual_change'))} |")
-    v = ["| group | σn (kPa) | τ (SPEC §2.4: upper box) | verdict | lower box (drag-free) |", "|---|---|---|---|---|"]
+    v = ["| group | σn (kPa) | measure | n 1× / 0.5× | mean 1× | mean 0.5× | difference | se | verdict |",
+         "|---|---|---|---|---|---|---|---|---|"]
     for g in groups:
-        lv = g["lower_box_verdict"]
-        lo = "not in the result files" if lv is None else f"{lv['verdict']}: {lv['reason']}"
-        v.append(f"| {g['group']} | {g['sigma_kPa']:g} | {g['verdict']['reason']} | **{g['verdict']['verdict']}** | {lo} |")
-    return ("Peak and residual τ/σ per rate, changes relative to the default rate (1×):\n\n" + "\n".join(t)
-            + f"\n\nSPEC §2.4 verdict (default rate halved: 1× → 0.5×, limit ±{100 * TOLERANCE:g} % on both):\n\n"
-            + "\n".join(v))
+        vd = g["verdict"]
+        for m in vd["measures"]:
+            v.append(f"| {g['group']} | {g['sigma_kPa']:g} | {m['measure']} [{m['unit']}] | {m['n_a']}/{m['n_b']} | "
+                     f"{common._fmt(m['mean_a'], '{:.4g}')} | {common._fmt(m['mean_b'], '{:.4g}')} | "
+                     f"{common._fmt(m['difference'], '{:+.3g}')} | {common._fmt(m['se_difference'])} | {m['verdict']} |")
+        v.append(f"| {g['group']} | {g['sigma_kPa']:g} | **all** | | | | | | **{vd['verdict']}** ({vd['reason']}) |")
+    return ("Peak and residual τ/σ per run (the summaries'), changes relative to the default-rate run of the "
+            "same seed (1×; descriptive, not the test):\n\n" + "\n".join(t)
+            + "\n\nThe ensemble test (analysis.rate; default rate halved, 1× → 0.5×):\n\n" + "\n".join(v))
 
 
 def draw(manifest: common.Manifest, groups: list[dict]):
@@ -149,10 +116,12 @@ def draw(manifest: common.Manifest, groups: list[dict]):
         ax_t, ax_h, ax_c = axes[i]
         where = f"{style.group_label(g['group'])}, {style.sigma_label(g['sigma_kPa'])}"
         crushing = False
+        labelled = set()
         for r, row in zip(g["runs"], g["rates"]):
             res, f = r.load(), row["factor"]
             c = factor_colour(f)
             lab = f"{f:g}× ({common._fmt(row['shear_velocity_mm_s'], '{:g}')} mm/s)"
+            lab, _ = (lab if lab not in labelled else None), labelled.add(lab)   # one entry per rate
             ax_t.plot(*common.stress_ratio_curve(res), color=c, label=lab)
             if LOWER in res.series:
                 any_lower = True
@@ -162,8 +131,8 @@ def draw(manifest: common.Manifest, groups: list[dict]):
             crushing |= bool(n_c.any()) or not res.unbreakable
             ax_c.plot(u, n_c, color=c, label=lab)
         vd = g["verdict"]
-        text = (f"halved: peak {common.pct(vd['peak_change'], '{:+.1f} %')}, "
-                f"residual {common.pct(vd['residual_change'], '{:+.1f} %')}\n→ {vd['verdict']}")
+        n_a, n_b = vd["seeds"]
+        text = f"1× against 0.5×: {n_a}/{n_b} seeds\n→ {vd['verdict']}"
         ax_t.text(0.97, 0.05, text, transform=ax_t.transAxes, ha="right", va="bottom", fontsize=6.5,
                   bbox=dict(boxstyle="round,pad=0.25", facecolor="white", edgecolor="#bbbbbb", alpha=0.9))
         style.panel_title(ax_t, 3 * i, f"τ/σ, {where}", fontsize=7.5)
@@ -192,13 +161,15 @@ def draw(manifest: common.Manifest, groups: list[dict]):
     return fig
 
 
-CAPTION = ("Rate independence (SPEC §2.4): each row one group at one axial stress, sheared from the "
-           "same specimen at the default shear velocity (1×), half of it and twice it. Panels: stress "
-           "ratio τ/σn (τ the horizontal force on the upper half over the nominal area, solid{lower}); "
+CAPTION = ("Rate independence (docs/spec.md §2.4): each row one group at one axial stress, sheared "
+           "from the same specimen at the default shear velocity (1×), half of it and twice it. Panels: "
+           "stress ratio τ/σn (τ the horizontal force on the upper half over the nominal area, solid{lower}); "
            "height change; originals crushed (series crush_events[:, 0]). {peak} Residual: the mean over "
-           "the last {res:g} % of the displacement (`analysis.residual_fraction`), as in the summaries. "
-           "The criterion: peak and residual τ/σ change by less than {tol:g} % when the default rate is "
-           "halved. {verdicts} The table is also in `{stem}.json`.")
+           "the last {res:g} % of the displacement (`analysis.residual_fraction`), the summaries' value. "
+           "The test (analysis.rate, the ensemble test of analysis.protocol): for each of {measures}, the "
+           "seed-ensemble means at 1× and 0.5× show no effect when their difference is below "
+           "{nse:g} standard errors of the difference; with fewer than 2 seeds a side the verdict is "
+           "\"too few seeds\", never a pass. {verdicts} The table is also in `{stem}.json`.")
 
 
 def main(argv=None) -> None:
@@ -207,25 +178,23 @@ def main(argv=None) -> None:
     runs = common.select(m, kind="rate")
     args.out_dir.mkdir(parents=True, exist_ok=True)
     if not runs:
-        common.not_run_figure(args, STEM, "Rate independence (SPEC §2.4)", "the manifest has no runs of kind 'rate'",
-                              "Rate independence (SPEC §2.4): not run in this profile (no runs of kind "
+        common.not_run_figure(args, STEM, "Rate independence (docs/spec.md §2.4)",
+                              "the manifest has no runs of kind 'rate'",
+                              "Rate independence (docs/spec.md §2.4): not run in this profile (no runs of kind "
                               "'rate' in the manifest; config key `rate.enabled`).", m)
         common.write_json(args.out_dir, STEM, json_table(m, [], "not run"))
         return
-    groups = study(m, runs)
+    groups = study(runs)
     lower = any(LOWER in r.load().series for r in runs)
-    verdicts = " ".join(
-        f"{g['group']} at {g['sigma_kPa']:g} kPa: **{g['verdict']['verdict']}** ({g['verdict']['reason']})"
-        + (" — the default velocity of this profile is not quasi-static by this test and would have to be "
-           "lowered." if g["verdict"]["verdict"] == "fail" else "") + "."
-        for g in groups)
+    verdicts = " ".join(f"{g['group']} at {g['sigma_kPa']:g} kPa: **{g['verdict']['verdict']}** "
+                        f"({g['verdict']['reason']})." for g in groups)
     lower_text = ("; dashed: shear_stress_lower_box, the stress carried across the shear plane to the lower "
-                  "box, without local damping's rate-dependent drag on the moving upper half (README, "
-                  "'Known physics caveat'); its numbers are in the table for comparison, the verdict is on τ"
+                  "box, without local damping's rate-dependent drag on the moving upper half (docs/shear.md, "
+                  "'Damping while shearing'); its numbers are in the table for comparison, the test is on τ"
                   if lower else "; the result files have no shear_stress_lower_box column")
-    params = common.analysis_params(m)
-    caption = CAPTION.format(lower=lower_text, peak=common.peak_note(m),
-                             res=100 * float(params.get("residual_fraction", 0.1)), tol=100 * TOLERANCE,
+    caption = CAPTION.format(lower=lower_text, peak=common.peak_note(runs, m),
+                             res=100 * float(common.analysis_params(runs, m).get("residual_fraction", 0.1)),
+                             measures=", ".join(rate.RATE_MEASURES), nse=rate.protocol.NO_EFFECT_SE,
                              verdicts=verdicts, stem=STEM)
     fig = draw(m, groups)
     used = [r for g in groups for r in g["runs"]]

@@ -17,7 +17,6 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from analysis import metrics  # noqa: E402
 from figures import common, style  # noqa: E402
 
 STEM = "scaling_effect"
@@ -28,7 +27,7 @@ QUANTITIES = (("peak", "peak τ/σ", "{:.3f}"), ("crushed", "crushed originals (
 def scaling_on(run: common.Run, manifest: common.Manifest) -> bool:
     """Whether the run had inertial-mass scaling: the manifest's `inertial_mass_scaling`, else
     the result's resolved config, else the name (`_on` / `_off`)."""
-    v = common.entry(manifest, run).get("inertial_mass_scaling")
+    v = run.entry.get("inertial_mass_scaling")
     if v is None:
         v = run.load().crushing.get("inertial_mass_scaling")
     if v is None:
@@ -41,14 +40,15 @@ def scaling_on(run: common.Run, manifest: common.Manifest) -> bool:
     return bool(v)
 
 
-def numbers(run: common.Run, manifest: common.Manifest) -> dict:
-    res = run.load()
-    r = common.ratio_numbers(run, manifest)
-    _, n_c = common.crushed_originals_curve(res)
+def numbers(run: common.Run) -> dict:
+    """The run's peak and residual τ/σ [-], final crushed originals and crushed fraction [-],
+    all from its summary."""
+    s = run.summary_data()
+    r = common.ratio_numbers(run)
+    crushed = s["curves"]["crushed_originals"]
     return {"run": run.name, "seed": run.seed, "peak": r["peak"], "residual": r["residual"],
-            "crushed": int(n_c[-1]) if len(n_c) else 0,
-            "crushed_fraction": metrics.crushed_fraction(res.crush_events["generation"], res.original_count),
-            "alias_of": common.entry(manifest, run).get("alias_of")}
+            "crushed": int(crushed[-1]) if crushed else 0,
+            "crushed_fraction": s["crushing"]["crushed_fraction"], "alias_of": run.entry.get("alias_of")}
 
 
 def seed_samples(manifest: common.Manifest, on: common.Run) -> list[common.Run]:
@@ -101,8 +101,8 @@ def study(manifest: common.Manifest, runs: list[common.Run]) -> list[dict]:
                 raise SystemExit(f"{manifest.path}: scaling runs of {g} at {s:g} kPa: need one on and one "
                                  f"off, have {len(on)} on and {len(off)} off")
             samples = seed_samples(manifest, on[0])
-            n_on, n_off = numbers(on[0], manifest), numbers(off[0], manifest)
-            n_seeds = [numbers(r, manifest) for r in samples]
+            n_on, n_off = numbers(on[0]), numbers(off[0])
+            n_seeds = [numbers(r) for r in samples]
             out.append({"group": g, "sigma_kPa": s, "on_run": on[0], "off_run": off[0], "seed_runs": samples,
                         "on": n_on, "off": n_off, "seeds": n_seeds, "comparison": compare(n_on, n_off, n_seeds)})
     return out
@@ -214,7 +214,7 @@ def main(argv=None) -> None:
             if any(len(c["seed_runs"]) >= 2 for c in cases) else "The profile has no seed runs to compare with. ")
     verdicts = " ".join(f"{c['group']} at {c['sigma_kPa']:g} kPa: **{c['comparison']['verdict']}** "
                         f"({c['comparison']['reason']})." for c in cases)
-    caption = CAPTION.format(band=band, peak=common.peak_note(m), verdicts=verdicts, stem=STEM)
+    caption = CAPTION.format(band=band, peak=common.peak_note(runs, m), verdicts=verdicts, stem=STEM)
     fig = draw(cases)
     used = [r for c in cases for r in [c["on_run"], c["off_run"], *c["seed_runs"]]]
     common.finish(fig, args, STEM, caption, used, m, caption_tables(cases))

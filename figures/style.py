@@ -10,7 +10,7 @@ from pathlib import Path
 
 import matplotlib
 
-from analysis.atomic import write_atomic, write_text_atomic as _write_text
+from analysis.atomic import write_atomic  # the one atomic writer of the Python code
 
 matplotlib.use("Agg")
 
@@ -43,7 +43,7 @@ SIGMA_LINESTYLES = {100: ":", 150: "-", 200: "--", 250: "-.", 300: (0, (5, 1, 1,
 GENERATION_COLOURS = {0: "#b0b0b0", 1: "#2ca02c", 2: "#d62728"}  # 2 stands for >= 2
 GENERATION_LABELS = {0: "intact", 1: "crushed once (generation 1)", 2: "crushed twice or more (generation ≥ 2)"}
 
-# Size classes by generation: 5.0 -> 3.15 -> 1.98 -> 1.25 -> 0.79 mm (SPEC §2.3).
+# Size classes by generation: 5.0 -> 3.15 -> 1.98 -> 1.25 -> 0.79 mm (docs/spec.md §2.3).
 SIZE_CLASSES_MM = (5.0, 3.15, 1.98, 1.25, 0.79)
 
 
@@ -88,9 +88,6 @@ def note(fig, text: str) -> None:
     fig.text(0.5, 0.005, text, ha="center", va="bottom", fontsize=7, color="#555555", style="italic")
 
 
-_atomic = write_atomic  # analysis/atomic.py, the one atomic writer
-
-
 PNG_METADATA = {"Software": None}
 PDF_METADATA = {"Creator": "crushbox figures", "Producer": "crushbox figures (matplotlib)",
                 "CreationDate": None, "ModDate": None}
@@ -101,11 +98,7 @@ def save_figure(fig, out_dir: Path, stem: str) -> list[Path]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     png, pdf = out_dir / f"{stem}.png", out_dir / f"{stem}.pdf"
-    _atomic(png, lambda p: fig.savefig(p, format="png", dpi=DPI, metadata=PNG_METADATA))
-    _atomic(pdf, lambda p: fig.savefig(p, format="pdf", metadata=PDF_METADATA))
+    write_atomic(png, lambda p: fig.savefig(p, format="png", dpi=DPI, metadata=PNG_METADATA))
+    write_atomic(pdf, lambda p: fig.savefig(p, format="pdf", metadata=PDF_METADATA))
     plt.close(fig)
     return [png, pdf]
-
-
-def write_text_atomic(path: Path, text: str) -> None:
-    _write_text(path, text)

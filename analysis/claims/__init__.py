@@ -1,4 +1,4 @@
-"""The claims checker: verdicts on the paper's claims C1–C14 (SPEC §4) from seed ensembles.
+"""The claims checker: verdicts on the paper's claims C1–C14 (docs/spec.md §4) from seed ensembles.
 
     /usr/bin/python3 -m analysis.claims --manifest MANIFEST.json --out-dir DIR
 

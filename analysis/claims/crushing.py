@@ -103,7 +103,7 @@ def c4(E: Ensemble, cfg: dict) -> Verdict:
 
 
 def tension(E: Ensemble, cfg: dict) -> list[dict]:
-    """SPEC §4 note: what the crushed fraction of the weakest group implies, by Weibull
+    """docs/spec.md §4 note: what the crushed fraction of the weakest group implies, by Weibull
     survival, for the stronger groups at the same axial stress had their stress histories
     been the same; against the measured fractions (ensemble means)."""
     c = cfg["C4"]

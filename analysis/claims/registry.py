@@ -1,4 +1,4 @@
-"""The registry: each claim of SPEC §4 with the paper's words, its figures, the paper's
+"""The registry: each claim of docs/spec.md §4 with the paper's words, its figures, the paper's
 number (shown beside ours) and the function that checks it (one module per family)."""
 from __future__ import annotations
 

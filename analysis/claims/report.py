@@ -64,7 +64,7 @@ def onset_context(runs: list[RunData], cfg: dict) -> dict:
     if not br or not n0:
         return {"fraction": f}
     m = br[0].s.get("weibull_modulus") or 3.3
-    d0, d = 3e-3, 5e-3  # SPEC §2.2's d0 and the originals' size, as config/claims.yaml argues
+    d0, d = 3e-3, 5e-3  # docs/spec.md §2.2's d0 and the originals' size, as config/claims.yaml argues
     return {"fraction": f, "originals": n0, "count": metrics.onset_count(n0, f),
             "strength_of_weakest_fraction_q0": metrics.weakest_strength_ratio(f, m, d, d0),
             "strength_of_weakest_one_q0": metrics.weakest_strength_ratio(1.0 / n0, m, d, d0)}
@@ -128,11 +128,11 @@ def render_md(report: dict, profile: str, commit: str) -> str:
         if not e["parts"]:
             L.append(f"- {e['reason']}")
         L.append("")
-    L += ["## The C3/C4 tension (SPEC §4)", "",
+    L += ["## The C3/C4 tension (docs/spec.md §4)", "",
           "With Weibull strengths an original particle of size d survives its largest octahedral stress Q_i "
           "with probability exp(−(d/d0)³·(Q_i/q0)^m). Were the stress histories the same as in the q0 = 3.0 MPa "
           "group, raising q0 would scale every exponent by k = (3.0/q0)^m, and the crushed fraction F would be "
-          "at least k·F_3.0 (SPEC's bound; 1 − e^(−x) is concave) and, sharper, at least 1 − (1 − F_3.0)^k "
+          "at least k·F_3.0 (docs/spec.md §4's bound; 1 − e^(−x) is concave) and, sharper, at least 1 − (1 − F_3.0)^k "
           "(y ↦ 1 − (1 − y)^k is convex). A measured fraction below these bounds means crushing changed the "
           "stress histories (cascades, load shed), the only way C3 and C4 can hold together. Ensemble means.", ""]
     if report["tension"]:

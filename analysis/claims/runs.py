@@ -10,11 +10,10 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-from analysis.config import REPO
+from analysis.manifest import resolve
 
 CLAIM_KINDS = ("main", "ensemble", "seed")
 UNBREAKABLE = "unbreakable"
@@ -91,7 +90,7 @@ def run_gates(r: RunData, cfg: dict) -> list[str]:
     inum = (s.get("inertial_number") or {}).get("median")
     lim = c.get("inertial_number_max")
     if lim is not None and inum is not None and inum > lim:
-        out.append(f"inertial number: median {inum:.2g} (> {lim:.0e}, SPEC §2.4)")
+        out.append(f"inertial number: median {inum:.2g} (> {lim:.0e}, docs/spec.md §2.4)")
     dw = (s.get("engine_balances") or {}).get("damping_work_fraction")
     lim = c.get("damping_work_fraction_max")
     if lim is not None and dw is not None and dw > lim:
@@ -104,12 +103,6 @@ def run_gates(r: RunData, cfg: dict) -> list[str]:
             out.append(f"first-step crushes: {cr['first_step_events']} at the first step of shear "
                        f"({f:.1%} of the originals, > {lim:.0%})")
     return out
-
-
-def resolve(path_text: str) -> Path:
-    """Manifest paths are relative to the repository root (docs/pipeline.md)."""
-    p = Path(path_text)
-    return p if p.is_absolute() else REPO / p
 
 
 def load_runs(manifest: dict, where: str) -> tuple[list[RunData], list[str]]:

@@ -1,18 +1,14 @@
 # Default profile: what `bash scripts/run.sh main` runs. Every figure and the claims, the
 # full 6 x 4 matrix at the paper's geometry (88 x 88 x 56 mm, 3,611 spheres of 5 mm,
-# 17.6 mm of shear), in under 2 hours on 2 free cores (measured from a fresh clone,
-# docs/workflow.md "Measured wall times"). To get there it departs from the paper profile
-# in declared ways, each forced by a measurement (docs/crushing_results.md, "Cascades set
-# the cost of a breakable run"; docs/workflow.md):
+# 17.6 mm of shear), in under 2 hours on 2 free cores (docs/workflow.md, "Measured wall
+# times"). To get there it departs from the paper profile in declared ways, each forced by
+# a measurement (docs/workflow.md, "The default profile's departures, measured"):
 #   - shear velocity 1000 mm/s instead of 12.5 (inertial number about 1e-2 instead of
 #     <= 1.5e-4): NOT quasi-static; the captions and the index give each run's velocity and
-#     inertial number. At 250 mm/s the matrix at this geometry costs ~450 core-min of shears,
-#     four times the budget;
-#   - only the original spheres crush (crushing.d_lim_mm 3.2 > the children's 3.15 mm):
-#     with the paper's d_lim = 1 mm the children crush again and the particle count grows
-#     ~8x per mm (q0 = 3.0 MPa, 300 kPa: 31,766 particles by 2.6 mm, on course for hours
-#     for that one run); with 3.2 mm it stops at 4x;
-#   - children grow for 3 ms (about 40,000 steps, 3 mm of shear at this velocity);
+#     inertial number;
+#   - only the original spheres crush (crushing.d_lim_mm 3.2 > the children's 3.15 mm): with
+#     the paper's 1 mm the fragments crush again in a cascade this budget cannot pay for;
+#   - children grow for 3 ms (3 mm of shear at this velocity);
 #   - consolidation to an unbalanced-force ratio of 1e-2 instead of 1e-5 (the compaction is
 #     the paper profile's: friction 0.25, 500 mm/s);
 #   - a smaller validation box (300 x 300 x 180 mm instead of 500 x 500 x 300) at 500 mm/s;
@@ -37,9 +33,9 @@ main:
   seeds: [1]
   run:
     # The paper's 88 x 88 x 56 mm box (config/config.yaml), compacted as in the paper
-    # profile (friction 0.25 at 500 mm/s), to UFR 1e-2, with a servo cap of 500 mm/s: at
-    # 1000 mm/s of shear a dense specimen dilates faster than the paper profile's 100 mm/s cap
-    # lets the platen follow (measured: the axial stress rose to 6.8 MPa, 23x the target).
+    # profile (friction 0.25 at 500 mm/s), to UFR 1e-2, with a servo cap of 500 mm/s so that
+    # the platen can follow the dilation at 1000 mm/s of shear (the paper profile's 100 mm/s
+    # cannot: docs/workflow.md, "The default profile's departures, measured").
     compression: {platen_velocity_mm_s: 500}
     consolidation: {ufr_target: 1.0e-2}
     servo: {max_velocity_mm_s: 500}
@@ -50,22 +46,16 @@ validation:
   run:
     box: {width_mm: 300, height_mm: 180}
     # The paper profile's compaction (friction 0.25, 500 mm/s) and a servo cap of 500 mm/s:
-    # frictionless at 2000 mm/s this box was graded (interior layers 0.44 to 0.35) at porosity
-    # 0.42; friction at 2000 mm/s still left a weaker gradient (docs/shear_results.md,
-    # "The validation specimen"). It costs about 10 min of CPU per preparation instead of 5.
+    # a faster or frictionless compaction leaves this box graded in height (docs/shear_results.md,
+    # "The validation specimen").
     compression: {platen_velocity_mm_s: 500}
     consolidation: {ufr_target: 1.0e-2}
     servo: {max_velocity_mm_s: 500}
     shear: {velocity_mm_s: 500, local_damping: 0.7}
 
-# Growth: 3 ms (about 40,000 steps at dt 7.53e-8 s) is 3 mm of shear at 1000 mm/s. At
-# 500 mm/s on the paper's box (docs/crushing_results.md, "Growth duration against shear
-# rate") 0.75 ms (10,000 steps) set off a cascade and 7.5 ms (100,000) left ~5 % of the
-# solid volume missing for 3.75 mm; with only the originals crushing the cascade cannot
-# happen. 3 ms is kept from the 250 mm/s profile; at 1000 mm/s it spans 3 mm of shear with
-# the children's volume partly missing, and no growth duration has been shown converged at
-# this rate (1.5 ms = 20,000 steps crushed the originals faster: 3,602 by 4.4 mm against
-# 3,184 by 5.3 mm, q0 = 3.0 MPa, 300 kPa).
+# Growth: 3 ms (about 40,000 steps at dt 7.53e-8 s, 3 mm of shear at 1000 mm/s), with the
+# children's volume partly missing meanwhile; no growth duration has been shown converged at
+# this rate (docs/workflow.md, "The default profile's departures, measured").
 crushing: {growth_ms: 3.0, d_lim_mm: 3.2}
 
 threads: {prepare: 1, shear: 1, validation: 1}

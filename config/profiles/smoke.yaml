@@ -26,7 +26,7 @@ main:
 
 validation:
   run:
-    # The SPEC table needs a box of at least 4 x 45 mm; the smoke box takes its 10-20 mm part
+    # The sieve table (docs/spec.md §1) needs a box of at least 4 x 45 mm; the smoke box takes its 10-20 mm part
     # (about 160 particles) so that Figs. 4-5 have something to draw in seconds.
     box: {width_mm: 100, height_mm: 80}
     specimen:
@@ -42,10 +42,10 @@ validation:
     output: {series_every_mm: 0.05, snapshots_mm: [0, 2.5, 5.0]}
     run: {rebuild_every_steps: 2000}
 
-# The children's growth spans 0.375 mm of shear at this velocity (1000 mm/s), as the
-# paper profile's 7.5 ms do at 50 mm/s: 7.5 ms x 50/1000 (about 5,000 steps at this
-# specimen's dt of 7.53e-8 s). Unscaled, the growth would outlast the test and the
-# breakable specimens would lose most of their solid volume while children grow.
+# The children grow for 0.375 ms: 0.375 mm of shear at this velocity (1000 mm/s), about
+# 5,000 steps at this specimen's dt of 7.53e-8 s. The paper profile's 7.5 ms would span
+# 7.5 mm here, longer than the 2 mm test, and the breakable specimens would shear with most
+# of their children's volume missing.
 crushing: {growth_ms: 0.375}
 
 threads: {prepare: 1, shear: 1, validation: 1}

@@ -1,5 +1,5 @@
-# The large validation test (SPEC §1, paper §2.1.2): 500 x 500 x 300 mm box, graded
-# granite 10-45 mm (the [decided] sieve table of SPEC §1, Gaussian inside each interval),
+# The large validation test (docs/spec.md §1, paper §2.1.2): 500 x 500 x 300 mm box, graded
+# granite 10-45 mm (the [decided] sieve table of docs/spec.md §1, Gaussian inside each interval),
 # porosity 0.46, axial stress 200 kPa, 50 mm of shear.
 description: large direct shear validation test, 200 kPa
 seed: 1

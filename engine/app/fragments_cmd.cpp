@@ -1,5 +1,5 @@
 // `crushbox fragments --diameter-mm D --seed S --parent-id ID -o FILE.json`: the fragment
-// pattern of SPEC §2.3 from the engine's own code (physics/fragments.hpp), for Fig. 6:
+// pattern of docs/spec.md §2.3 from the engine's own code (physics/fragments.hpp), for Fig. 6:
 // the parent and its four children at birth and grown, in metres. Written atomically.
 #include <cstdio>
 #include <memory>

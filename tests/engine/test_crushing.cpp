@@ -1,4 +1,4 @@
-// The crushing criterion (SPEC §2.2, physics/crushing.hpp): octahedral shear stress of the
+// The crushing criterion (docs/spec.md §2.2, physics/crushing.hpp): octahedral shear stress of the
 // particle average stress, Weibull strengths with the size effect, counter-based draws.
 // Each test states its expectation and tolerance; measured errors are printed as
 // "[measured]" lines for the verification record.
@@ -276,7 +276,7 @@ TEST(CounterRandom, UniformReproducibleIndependent) {
   std::printf("[measured] strength_uniform(12345, 0..2) = %.17g %.17g %.17g\n", a[0], a[1], a[2]);
 }
 
-// The crush decision q ≥ q_lim && d > d_lim, at its edges (d_lim = 1.0 mm, SPEC).
+// The crush decision q ≥ q_lim && d > d_lim, at its edges (d_lim = 1.0 mm, docs/spec.md §2.2).
 TEST(CrushDecision, Edges) {
   const double d_lim = 1.0e-3;
   EXPECT_TRUE(should_crush(2.0e6, 2.0e6, 5.0e-3, d_lim));    // q = q_lim crushes

@@ -33,7 +33,7 @@ struct Outcome {
 Outcome translate_cluster(double alpha, double beta, int steps, bool moving_frame = false) {
   one_thread();
   Simulation s;
-  s.params.contact.kn = s.params.contact.ks = 5.5e8;  // SPEC §2.1 [N/m]
+  s.params.contact.kn = s.params.contact.ks = 5.5e8;  // docs/spec.md §2.1 [N/m]
   s.params.contact.mu = 0.5;
   s.params.contact.mu_roll = 0.1;
   s.params.contact.beta_n = s.params.contact.beta_s = beta;

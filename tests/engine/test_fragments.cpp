@@ -1,4 +1,4 @@
-// Fragment replacement (SPEC §2.3, physics/fragments.hpp): Apollonian geometry, what the
+// Fragment replacement (docs/spec.md §2.3, physics/fragments.hpp): Apollonian geometry, what the
 // replacement conserves and what it does not, the random orientation, the growth ramp and
 // the sizes by generation. Tolerances are stated per test; "[measured]" lines print the
 // measured errors for the verification record.
@@ -139,7 +139,7 @@ TEST(Fragments, LinearMomentumConserved) {
   report("|mean child centre − c| / R, worst", worst_mean, 0.0);
 }
 
-// Angular momentum is NOT conserved by SPEC's rule (children inherit v + ω × r and ω):
+// Angular momentum is NOT conserved by the rule of docs/spec.md §2.3 (children inherit v + ω × r and ω):
 // about the parent centre the children carry orbital (2/3)·m·a²·ω plus spin
 // (2/5)·m·ρ²·ω against the parent's (2/5)·m·R²·ω, i.e. (35 − 14√6) = 0.70714 of it; the
 // rotational-plus-orbital kinetic energy has the same ratio (translation ½ m v² is
@@ -218,7 +218,7 @@ TEST(Fragments, RandomOrientationIsUniform) {
   EXPECT_EQ(fragment_rotation(99, 7), fragment_rotation(99, 7));
 }
 
-// Sizes by generation (SPEC §2.3): 5.0 → 3.15 → 1.98 → 1.25 → 0.79 mm, i.e. 5·0.62996^g,
+// Sizes by generation (docs/spec.md §2.3): 5.0 → 3.15 → 1.98 → 1.25 → 0.79 mm, i.e. 5·0.62996^g,
 // matched at the printed precision (±0.005 mm). generation_diameter gives exactly 1.25 mm
 // at g = 3; the repeated product of three fragment_final_radius agrees with it to 1e-15
 // relative (it lands 1 ulp above 1.25 mm: reported, see should_crush at d_lim = 1.25 mm).

@@ -132,7 +132,7 @@ class NeighbourVsBruteForce : public ::testing::TestWithParam<Case> {};
 // One step from rest: pairs, per-particle force and per-particle stress against brute
 // force. The brute-force force of each touching pair is crushbox::evaluate_contact on a
 // fresh history with zero relative velocity (so only kn·δ along n), summed per particle
-// (+F on a, −F on b); the stress is (1/V)·Σ sym((R − δ/2)·n ⊗ F) as SPEC §2.2.
+// (+F on a, −F on b); the stress is (1/V)·Σ sym((R − δ/2)·n ⊗ F) as docs/spec.md §2.2.
 // Tolerance for force and stress: 1e-12 × the particle's Σ|F_c| (resp. Σ a|F_c|/V):
 // the two sums add the same terms in a different order and, across a periodic boundary,
 // compute the separation as (x_j + L) − x_i instead of (x_j − x_i) + L — round-off only.

@@ -130,7 +130,7 @@ double pair_meff() {
 }
 
 ContactParams elastic() {
-  ContactParams cp;  // kn = ks = 5.5e8 (SPEC §2.1), no dashpots
+  ContactParams cp;  // kn = ks = 5.5e8 (docs/spec.md §2.1), no dashpots
   cp.mu = 0.0;
   cp.rolling = false;
   return cp;

@@ -1,4 +1,4 @@
-// Particle average stress (SPEC §2.2): σ = (1/V_p)·Σ_c sym((x_c − x_p) ⊗ F_c), F_c the
+// Particle average stress (docs/spec.md §2.2): σ = (1/V_p)·Σ_c sym((x_c − x_p) ⊗ F_c), F_c the
 // force on the particle at contact c, x_c the middle of the overlap, V_p = 4/3 π R³.
 // Hand computations for static configurations, evaluated by one step (forces at the
 // initial positions). Tolerance: 1e-13 relative — the engine computes the same products

@@ -2,11 +2,11 @@
 // transition of a single sphere on a wall under gravity g = 9.81 m/s².
 //
 // Setup common to all tests: R = 2.5 mm, ρ = 2650 kg/m³, kn = ks = 1e6 N/m (softer than
-// the SPEC's 5.5e8 so dt = 0.1 × the engine's stable step is ~5.9e-7 s and runs stay
+// the 5.5e8 of docs/spec.md §2.1 so dt = 0.1 × the engine's stable step is ~5.9e-7 s and runs stay
 // short; none of the expectations below depends on kn or ks — they only set the elastic
 // transients, whose periods are ~10–100 µs), no local damping, no dashpots. The sphere
 // starts at its static overlap δ = m·g_n/kn on the plane z = 0 (no bouncing).
-// The wall's rolling resistance uses R̄ = R (SPEC §2.1).
+// The wall's rolling resistance uses R̄ = R (docs/spec.md §2.1).
 //
 // Analytic expectations (a/R = 1 − δ/2R ≈ 1 − 3e-7 neglected):
 //   rolling on a level wall:   dv/dt = −(5/7)·μr·g

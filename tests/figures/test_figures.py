@@ -230,6 +230,24 @@ def write_fragments(path: Path) -> None:
     path.write_text(json.dumps({"parent": {"x": [0.0, 0.0, 0.0], "r": R}, "children": children}))
 
 
+def write_summaries(runs: list[dict]) -> None:
+    """Each entry's summary as the workflow's `summarise` rule writes it (analysis.summarise with
+    config/claims.yaml's parameters, one per result file), beside the result; sets its path."""
+    sys.path.insert(0, str(REPO))
+    from analysis import summarise
+    from analysis.atomic import write_json_atomic
+    from analysis.config import load_config
+    from analysis.reader import load_result
+    params = load_config()["analysis"]
+    done: dict[str, str] = {}
+    for e in runs:
+        if e["result"] not in done:
+            path = Path(e["result"]).with_suffix(".summary.json")
+            write_json_atomic(summarise.summarise(load_result(e["result"]), params), path)
+            done[e["result"]] = str(path)
+        e["summary"] = done[e["result"]]
+
+
 def build_profile(root: Path, relative: bool = False) -> Path:
     """Writes a synthetic profile (main, seed, validation runs) and its manifest; returns the manifest."""
     runs_dir = root / "runs"
@@ -248,6 +266,7 @@ def build_profile(root: Path, relative: bool = False) -> Path:
     add("q5.50_s150_seed2", "seed", "q5.50", 5.5, 150, 2)
     for s in (100, 200, 300):
         add(f"validation_s{s}", "validation", "unbreakable", None, s, 1, gradation=True)
+    write_summaries(runs)
     manifest = root / "manifest.json"
     manifest.write_text(json.dumps({"profile": "synthetic", "commit": "0123abc", "description": "test",
                                     "claims": {"analysis": {"smooth_mm": 0.5}}, "runs": runs}, indent=1))
@@ -343,11 +362,11 @@ def test_caption_lists_runs_profile_and_commit(outputs, profile, name):
 def test_relative_result_paths_resolve_against_the_repository(profile, tmp_path):
     """Manifest paths are relative to the repository root (docs/pipeline.md)."""
     sys.path.insert(0, str(REPO))
-    from figures import common
+    from analysis.manifest import load_manifest, resolve
     root, manifest, _ = profile
-    m = common.load_manifest(manifest)
+    m = load_manifest(manifest)
     rel = os.path.relpath(m.runs[0].path, REPO)
-    assert common.resolve(rel) == m.runs[0].path.resolve() or common.resolve(rel).samefile(m.runs[0].path)
+    assert resolve(rel) == m.runs[0].path.resolve() or resolve(rel).samefile(m.runs[0].path)
 
 
 def test_missing_runs_fail_clearly(tmp_path):

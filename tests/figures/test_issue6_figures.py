@@ -1,7 +1,8 @@
 """The issue-6 figures (rate independence, inertial-mass scaling on/off) on synthetic
-manifests: outputs exist and are byte-stable, the SPEC §2.4 2 % verdict is computed right on
-curves built to pass and to fail, the scaling verdict against the seed scatter, and a manifest
-without those runs gives a "not run in this profile" figure instead of failing.
+manifests: outputs exist and are byte-stable, the numbers are the summaries', the rate figure
+reports analysis.rate's ensemble test ("too few seeds" with one seed a side, "no effect" and
+"differs" on seed ensembles built for them), the scaling verdict against the seed scatter, and
+a manifest without those runs gives a "not run in this profile" figure instead of failing.
 
 Result files come from test_figures.write_result (docs/shear.md layout); the shear-stress,
 lower-box and crush-count series are then replaced by curves whose peak and residual are set
@@ -21,7 +22,7 @@ import h5py
 import numpy as np
 import pytest
 
-from test_figures import PY, REPO, write_result
+from test_figures import PY, REPO, write_result, write_summaries
 
 sys.path.insert(0, str(REPO))
 from analysis import metrics  # noqa: E402
@@ -124,6 +125,7 @@ def build_world(root: Path, rates: dict | None, lower: bool, scaling: dict | Non
         write_result(path, sigma_kpa=150, q0_mpa=3.0, seed=sd, velocity_mm_s=V0)
         set_curves(path, curves[0], 0.45, crushed=curves[1])
         runs.append(entry(name, "seed", "q3.00", 3.0, 150, sd, path, scaling=True))
+    write_summaries(runs)
     manifest = root / "manifest.json"
     manifest.write_text(json.dumps({"profile": "synthetic6", "commit": "6abc123", "description": "issue 6 test",
                                     "claims": {"analysis": {"smooth_mm": SMOOTH_MM,
@@ -197,7 +199,7 @@ def test_rate_numbers_are_the_metrics_of_the_curves(worlds):
     manifest, _ = worlds["pass"]
     runs = {r["name"]: r for r in json.loads(manifest.read_text())["runs"]}
     data = _rate_json(worlds, "pass")
-    assert data["status"] == "run" and data["tolerance"] == 0.02
+    assert data["status"] == "run" and data["test"].startswith("analysis.rate") and "tolerance" not in data
     assert [(g["group"], g["sigma_kPa"]) for g in data["groups"]] == [("unbreakable", 150), ("q3.00", 150)]
     for g in data["groups"]:
         assert [r["factor"] for r in g["rates"]] == [0.5, 1.0, 2.0]
@@ -213,57 +215,68 @@ def test_rate_numbers_are_the_metrics_of_the_curves(worlds):
                 assert row["alias_of"] == f"{g['group']}_s150"
                 assert row["upper_box"]["peak_change"] == 0.0
         half = g["rates"][0]["upper_box"]
-        assert g["verdict"]["peak_change"] == pytest.approx((half["peak"] - ref["peak"]) / ref["peak"], rel=1e-12)
-        assert g["verdict"]["residual_change"] == pytest.approx(
-            (half["residual"] - ref["residual"]) / ref["residual"], rel=1e-12)
+        # descriptive changes against the default-rate run of the same seed
+        assert half["peak_change"] == pytest.approx((half["peak"] - ref["peak"]) / ref["peak"], rel=1e-12)
+        assert half["residual_change"] == pytest.approx((half["residual"] - ref["residual"]) / ref["residual"],
+                                                        rel=1e-12)
 
 
-@pytest.mark.parametrize("world, expect", [
-    ("pass", {"unbreakable": "pass", "q3.00": "pass"}),
-    # unbreakable: peak −5 % (residual +0.5 %); q3.00: residual −3 % (peak +0.5 %)
-    ("fail", {"unbreakable": "fail", "q3.00": "fail"}),
-])
-def test_two_percent_verdict(worlds, world, expect):
+@pytest.mark.parametrize("world", ["pass", "fail"])
+def test_one_seed_a_side_is_too_few_seeds(worlds, world):
+    """The rate runs of a profile have one seed: the ensemble test cannot decide, whatever the
+    single runs' differences (5 % in the 'fail' world, < 1 % in the 'pass' one)."""
     data = _rate_json(worlds, world)
-    got = {g["group"]: g["verdict"]["verdict"] for g in data["groups"]}
-    assert got == expect
     for g in data["groups"]:
-        v = g["verdict"]
-        ok = abs(v["peak_change"]) < 0.02 and abs(v["residual_change"]) < 0.02
-        assert v["verdict"] == ("pass" if ok else "fail")
+        assert g["verdict"]["verdict"] == "too few seeds" and g["verdict"]["seeds"] == [1, 1]
+        assert {m["verdict"] for m in g["verdict"]["measures"]} == {"too few seeds"}
     text = (worlds[world][1] / "rate_independence.caption.md").read_text()
-    for grp, verdict in expect.items():
-        assert f"{grp} at 150 kPa: **{verdict}**" in text
-    if world == "fail":
-        assert "would have to be lowered" in text
-        fail = {g["group"]: g["verdict"] for g in data["groups"]}
-        assert fail["unbreakable"]["peak_change"] == pytest.approx(-0.05, abs=0.004)
-        assert fail["q3.00"]["residual_change"] == pytest.approx(-0.03, abs=0.004)
+    for grp in ("unbreakable", "q3.00"):
+        assert f"{grp} at 150 kPa: **too few seeds**" in text
+    assert "±2 %" not in text and "**pass**" not in text     # no fixed tolerance, no single-run pass
 
 
 def test_lower_box_reported_where_present_and_skipped_where_absent(worlds):
-    with_lower = _rate_json(worlds, "pass")
-    for g in with_lower["groups"]:
-        assert g["lower_box_verdict"] is not None
-        # the synthetic lower box does not change with the rate
-        assert g["lower_box_verdict"]["verdict"] == "pass"
-    without = _rate_json(worlds, "fail")
-    for g in without["groups"]:
-        assert g["lower_box_verdict"] is None
+    for g in _rate_json(worlds, "pass")["groups"]:
+        assert all(r["lower_box"] is not None for r in g["rates"])
+    for g in _rate_json(worlds, "fail")["groups"]:
         assert all(r["lower_box"] is None for r in g["rates"])
     assert "dashed: shear_stress_lower_box" in (worlds["pass"][1] / "rate_independence.caption.md").read_text()
     assert "no shear_stress_lower_box" in (worlds["fail"][1] / "rate_independence.caption.md").read_text()
 
 
-def test_rate_verdict_not_evaluable_without_half_rate():
-    mod = runpy.run_path(str(REPO / "figures" / "rate_independence.py"))
-    v = mod["verdict"]({1.0: {"peak": 0.7, "residual": 0.5}, 2.0: {"peak": 0.8, "residual": 0.6}})
-    assert v["verdict"] == "not evaluable" and "0.5×" in v["reason"]
-    # exactly at the limit is not "less than 2 %"
-    v = mod["verdict"]({1.0: {"peak": 1.0, "residual": 1.0}, 0.5: {"peak": 0.98, "residual": 1.0}})
-    assert v["verdict"] == "fail"
-    v = mod["verdict"]({1.0: {"peak": 1.0, "residual": 1.0}, 0.5: {"peak": 0.981, "residual": 1.019}})
-    assert v["verdict"] == "pass"
+def build_rate_ensemble(root: Path, halved_shift: float) -> Path:
+    """Rate runs of the unbreakable group at 150 kPa, seeds 1-3 at 1× and 0.5×: peak τ/σ
+    0.70·(1 + jitter) at 1×, times (1 + halved_shift) at 0.5×, the same seed-to-seed jitter
+    (−1, 0, +1 %) on both sides; the residual, height change and crushed count do not change."""
+    runs = []
+    for seed, jitter in ((1, -0.01), (2, 0.0), (3, 0.01)):
+        for f in (1.0, 0.5):
+            name = f"rate_unbreakable_s150_x{f:g}" + ("" if seed == 1 else f"_seed{seed}")
+            path = root / "runs" / f"{name}.h5"
+            path.parent.mkdir(parents=True, exist_ok=True)
+            write_result(path, sigma_kpa=150, q0_mpa=None, seed=seed, velocity_mm_s=V0 * f, rows=40,
+                         contacts_per_snapshot=50)
+            peak = 0.70 * (1 + jitter) * (1 + (halved_shift if f == 0.5 else 0.0))
+            set_curves(path, peak, 0.55)
+            runs.append(entry(name, "rate", "unbreakable", None, 150, seed, path, f))
+    write_summaries(runs)
+    manifest = root / "manifest.json"
+    manifest.write_text(json.dumps({"profile": "synthetic6", "commit": "6abc123", "runs": runs}))
+    return manifest
+
+
+@pytest.mark.parametrize("shift, expect", [(0.0, "no effect"), (0.05, "differs")])
+def test_rate_figure_reports_the_ensemble_test(tmp_path, shift, expect):
+    manifest = build_rate_ensemble(tmp_path, shift)
+    run_script("rate_independence", manifest, tmp_path / "figures")
+    data = json.loads((tmp_path / "figures" / "rate_independence.json").read_text())
+    (g,) = data["groups"]
+    assert g["verdict"]["verdict"] == expect and g["verdict"]["seeds"] == [3, 3]
+    peak = next(m for m in g["verdict"]["measures"] if m["measure"] == "peak_ratio")
+    assert peak["verdict"] == expect and peak["n_a"] == peak["n_b"] == 3
+    assert [r["seed"] for r in g["rates"]] == [1, 2, 3, 1, 2, 3]     # 0.5× first, then 1×
+    text = (tmp_path / "figures" / "rate_independence.caption.md").read_text()
+    assert f"unbreakable at 150 kPa: **{expect}**" in text
 
 
 def _scaling_json(worlds, world):
@@ -329,6 +342,7 @@ def test_manifest_of_the_run_plan(tmp_path, overlay):
         Path(e["result"]).parent.mkdir(parents=True, exist_ok=True)
         write_result(Path(e["result"]), sigma_kpa=150, q0_mpa=e["q0_MPa"], seed=e["seed"],
                      velocity_mm_s=e["shear_velocity_mm_s"], rows=30, contacts_per_snapshot=50)
+    write_summaries(entries)
     manifest = tmp_path / "manifest.json"
     manifest.write_text(json.dumps({"profile": cfg["profile"], "commit": "x", "runs": entries}))
     for s in SCRIPTS:
@@ -339,7 +353,8 @@ def test_manifest_of_the_run_plan(tmp_path, overlay):
     assert groups == (["unbreakable", "q3.00"] if overlay == "smoke" else ["unbreakable"])
     for g in rate["groups"]:
         assert [r["factor"] for r in g["rates"]] == sorted(cfg["rate"]["factors"])  # every factor of the plan
-        assert g["verdict"]["verdict"] in ("pass", "fail")
+        # the profiles shear their rate runs from one seed: the ensemble test cannot decide
+        assert g["verdict"]["verdict"] == "too few seeds"
     if overlay == "smoke":
         (c,) = scaling["cases"]
         assert c["on"]["alias_of"] == "q3.00_s150" and [s["seed"] for s in c["seeds"]] == [1, 2]

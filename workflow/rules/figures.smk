@@ -1,6 +1,9 @@
 # One rule per figure (fig04_psd, ...): the figure's own script is an input, so editing one
 # figure script reruns that figure only. Every script takes the manifest and writes
-# <out-dir>/<name>.png, .pdf and .caption.md (docs/pipeline.md).
+# <out-dir>/<name>.png, .pdf and .caption.md (docs/pipeline.md). A figure drawn by another
+# figure's body (Fig. 12 by Fig. 10's, Fig. 14 by Fig. 13's) has that script as an input too.
+
+FIGURE_BODIES = {"fig12_height_change": "fig10_shear_stress", "fig14_rose_horizontal": "fig13_rose_vertical"}
 
 for _fig in config["figures"]:
 
@@ -10,6 +13,7 @@ for _fig in config["figures"]:
         input:
             unpack(lambda w, _fig=_fig: figure_extra_inputs(_fig)),
             script=f"figures/{_fig}.py",
+            body=f"figures/{FIGURE_BODIES.get(_fig, _fig)}.py",
             manifest=f"{P}/manifest.json",
         output:
             png=f"{FIG_DIR}/{_fig}.png",

@@ -1,4 +1,4 @@
-# Claims (SPEC §4) and the static index page.
+# Claims (docs/spec.md §4) and the static index page.
 
 
 rule claims:

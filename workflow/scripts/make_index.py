@@ -289,7 +289,7 @@ def main(argv=None) -> int:
         + f'<a href="{rel(a.manifest)}">manifest.json</a></nav>',
     ]
 
-    h.append('<h2 id="claims">Claims (SPEC §4)</h2>')
+    h.append('<h2 id="claims">Claims (docs/spec.md §4)</h2>')
     h.append(protocol_line(a.claims_json))
     counts = verdict_counts(a.claims_json) if a.claims_json else {}
     if counts:

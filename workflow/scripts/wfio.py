@@ -9,13 +9,9 @@ _REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 if _REPO not in sys.path:
     sys.path.insert(0, _REPO)
 
-from analysis.atomic import write_text_atomic as _write  # noqa: E402
-
-
-def write_text_atomic(path: str, text: str) -> None:
-    """Write text to path through a temporary file and a rename, so that an interrupted job
-    never leaves a half-written output for Snakemake to mistake for a finished one."""
-    _write(path, text)
+# Re-exported for the scripts (`from wfio import write_text_atomic`): a temporary file and a
+# rename, so that an interrupted job never leaves a half-written output for Snakemake.
+from analysis.atomic import write_text_atomic  # noqa: E402,F401
 
 
 def write_or_check(path: str, text: str, check: bool, name: str) -> int:

@@ -1,4 +1,4 @@
-// Particle crushing in a running simulation (SPEC §2.2–2.3): the crush check on each
+// Particle crushing in a running simulation (docs/spec.md §2.2–2.3): the crush check on each
 // particle's average stress, the replacement of a crushed parent by its four Apollonian
 // children, the radius growth of the children and the energy bookkeeping of every crush.
 // The formulas live in physics/crushing.hpp and physics/fragments.hpp; this file applies

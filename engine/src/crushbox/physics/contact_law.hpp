@@ -1,4 +1,4 @@
-// The contact law of SPEC §2.1 (PFC "rolling resistance linear" / Iwashita–Oda), as one
+// The contact law of docs/spec.md §2.1 (PFC "rolling resistance linear" / Iwashita–Oda), as one
 // small evaluator in the style of LAMMPS pair granular: a normal part, a tangential part
 // and a rolling part, each a plain function of the contact kinematics and its own
 // history. No particle system, no I/O: testable on its own.

@@ -1,4 +1,4 @@
-// The crushing criterion of SPEC §2.2: octahedral shear stress of a particle's average
+// The crushing criterion of docs/spec.md §2.2: octahedral shear stress of a particle's average
 // stress tensor, Weibull-distributed strength with a size effect, and the crush decision.
 // Plain functions of plain values: no particle system, no I/O, no generator state.
 //
@@ -57,7 +57,7 @@ inline double octahedral_shear_stress_principal(const Vec3& p) {
 }
 
 // ---------------------------------------------------------------------------------------
-// Weibull strength [paper, eqs. 2–3, with the spread of SPEC §2.2]
+// Weibull strength [paper, eqs. 2–3, with the spread of docs/spec.md §2.2]
 //
 //   q_lim = q0·(d/d0)^(−3/m)·(−ln U)^(1/m),   U uniform on (0, 1].
 //
@@ -95,7 +95,7 @@ inline double survival_probability(const StrengthParams& p, double d, double q) 
   return std::exp(-(s * s * s) * std::pow(q / p.q0, p.m));
 }
 
-// The crush decision of SPEC §2.2: q ≥ q_lim and d > d_lim [Pa, Pa, m, m].
+// The crush decision of docs/spec.md §2.2: q ≥ q_lim and d > d_lim [Pa, Pa, m, m].
 inline bool should_crush(double q, double q_lim, double d, double d_lim) { return q >= q_lim && d > d_lim; }
 
 // ---------------------------------------------------------------------------------------

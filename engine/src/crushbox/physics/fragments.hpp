@@ -1,4 +1,4 @@
-// Fragment replacement of SPEC §2.3 [paper, Fig. 6]: a crushed parent becomes four equal,
+// Fragment replacement of docs/spec.md §2.3 [paper, Fig. 6]: a crushed parent becomes four equal,
 // mutually tangent spheres inscribed in it (the first Apollonian generation), at a random
 // orientation; their radii are then ramped up to R/4^(1/3) so that the total volume is
 // the parent's ("linear expansion"). Plain functions of plain values: no particle system.
@@ -79,7 +79,7 @@ inline Mat3 fragment_rotation(std::uint64_t seed, std::int64_t parent_id) {
 //  - angular momentum about c is not: orbital Σ (m/4) r_k × (ω × r_k) = (2/3)·m·a²·ω plus
 //    spins 4·(2/5)(m/4)ρ²·ω, against the parent's (2/5)·m·R²·ω, a ratio
 //    (5/3)(a/R)² + (ρ/R)² = 35 − 14√6 = 0.70714 at birth (the same ratio for the
-//    rotational kinetic energy). Inheriting the spin is SPEC §2.3's rule; a child spin of
+//    rotational kinetic energy). Inheriting the spin is docs/spec.md §2.3's rule; a child spin of
 //    √6·ω would conserve it at birth.
 inline std::array<SphereState, 4> apollonian_children(const SphereState& parent, const Mat3& rotation) {
   const double a = child_offset_ratio() * parent.r;

@@ -1,4 +1,4 @@
-// The numerical direct shear apparatus of SPEC §2.4 (docs/shear.md): split box walls,
+// The numerical direct shear apparatus of docs/spec.md §2.4 (docs/shear.md): split box walls,
 // flaps, servo-controlled platen, specimen generation, the stage logic (compress →
 // consolidate → shear) and the measurements. No file I/O: io/shear_state.cpp saves and
 // restores everything held here.
@@ -68,7 +68,7 @@ struct SeriesRow {
   double damping_work = 0;     // work done by local damping since shear start [J] (< 0: removed)
 };
 
-// A contact and particle snapshot (fabric, SPEC §2.5).
+// A contact and particle snapshot (fabric, docs/spec.md §2.5).
 struct Snapshot {
   double target = 0;           // requested shear displacement [m]
   std::int64_t step = 0;
