@@ -1,5 +1,6 @@
 """Every claim on the ensemble, and the report: claims.json (everything) and claims.md (one
-row per claim a reviewer reads in a minute, the details below).
+row per claim a reviewer reads in a minute, the details below), headed by the protocol and
+the rate-independence verdict of analysis.rate.
 
     /usr/bin/python3 -m analysis.claims --manifest MANIFEST.json --out-dir DIR
 """
@@ -11,7 +12,7 @@ import math
 import sys
 from pathlib import Path
 
-from analysis import metrics
+from analysis import metrics, rate
 from analysis.atomic import write_text_atomic
 from analysis.claims.crushing import tension
 from analysis.claims.ensemble import Ensemble
@@ -19,6 +20,7 @@ from analysis.claims.registry import CLAIMS, Claim
 from analysis.claims.runs import RunData, load_runs, protocol
 from analysis.claims.verdict import NOT_EVALUABLE, VERDICTS, NotEvaluable, Verdict
 from analysis.config import check_config, load_config
+from analysis.manifest import run_of
 
 
 def evaluate(claim: Claim, E: Ensemble, cfg: dict) -> Verdict:
@@ -54,6 +56,28 @@ def check(runs: list[RunData], cfg: dict) -> dict:
     return {"claims": out, "counts": counts, "tension": tension(E, cfg), "seeds": E.seeds(),
             "protocol": protocol(runs), "run_checks": {"gated": E.gates, **cfg.get("run_checks", {})},
             "ensemble": cfg["ensemble"], "onset": onset_context(runs, cfg)}
+
+
+def rate_evidence(manifest: dict, where: str) -> tuple[list[dict], list[str]]:
+    """The rate-independence verdicts (analysis.rate: the ensemble test of 0.5× against 1× the
+    velocity) of the manifest's kind-'rate' runs, one per group and stress; what cannot be
+    read becomes a problem, not a verdict."""
+    try:
+        runs = [run_of(e, where, i) for i, e in enumerate(manifest.get("runs", [])) if e.get("kind") == "rate"]
+        cells = rate.study(runs)
+    except SystemExit as e:
+        return [], [f"rate evidence: {e}"]
+    return [{"group": c["group"], "sigma_kPa": c["sigma_kPa"], **c["verdict"]} for c in cells], []
+
+
+def rate_line(cells: list[dict]) -> str:
+    """The claims page's sentence on rate independence (docs/spec.md §2.4)."""
+    head = ("**Rate independence** (docs/spec.md §2.4; analysis/rate.py: the ensemble test of 0.5× against 1× "
+            "the shear velocity): ")
+    if not cells:
+        return head + "no rate runs in this profile."
+    return head + "; ".join(f"{c['group']} at {c['sigma_kPa']:g} kPa **{c['verdict']}** ({c['seeds'][0]}/"
+                            f"{c['seeds'][1]} seeds)" for c in cells) + "."
 
 
 def onset_context(runs: list[RunData], cfg: dict) -> dict:
@@ -93,6 +117,8 @@ def render_md(report: dict, profile: str, commit: str) -> str:
          "seeds, paired within a seed's specimens), fails when its opposite does, and is inconclusive otherwise; "
          "with one seed nothing is measured and comparisons are inconclusive. Definitions: docs/claims.md; "
          "thresholds: config/claims.yaml.", ""]
+    if "rate" in report:
+        L += [rate_line(report["rate"]), ""]
     if on.get("count"):
         L += [f"Crushing onset: the displacement at which {on['fraction']:.0%} of the originals ({on['count']} of "
               f"{on['originals']}) have crushed, first-step crushes left out; the weakest {on['fraction']:.0%} are "
@@ -175,8 +201,9 @@ def main(argv=None) -> int:
         return 2
     runs, problems = load_runs(manifest, str(a.manifest))
     report = check(runs, cfg)
+    report["rate"], rate_problems = rate_evidence(manifest, str(a.manifest))
     report.update({"profile": manifest.get("profile"), "commit": manifest.get("commit"),
-                   "problems": problems, "config": cfg})
+                   "problems": problems + rate_problems, "config": cfg})
     write_text_atomic(a.out_dir / "claims.json",
                       json.dumps(json_safe(report), indent=1, allow_nan=False, default=str) + "\n")
     write_text_atomic(a.out_dir / "claims.md", render_md(report, str(manifest.get("profile")),

@@ -582,3 +582,25 @@ def test_cli_bad_manifest_exit_2(tmp_path, capsys):
     bad.write_text("{not json")
     assert claims.main(["--manifest", str(bad), "--out-dir", str(tmp_path)]) == 2
     assert str(bad) in capsys.readouterr().err
+
+
+def test_cli_states_the_rate_verdict_of_the_ensemble_test(tmp_path):
+    """claims.md states rate independence as analysis.rate judges it: the profiles' rate runs
+    have one seed a side, so "too few seeds", never a pass from a fixed tolerance."""
+    runs = world()
+    mp = _write_profile(tmp_path, runs)
+    man = json.loads(mp.read_text())
+    main = next(e for e in man["runs"] if e["group"] == "unbreakable" and e["seed"] == 1)
+    for f in (0.5, 1.0):
+        man["runs"].append(dict(main, name=f"rate_unbreakable_x{f:g}", kind="rate", velocity_factor=f))
+    mp.write_text(json.dumps(man))
+    assert claims.main(["--manifest", str(mp), "--out-dir", str(tmp_path / "out")]) == 0
+    rep = json.loads((tmp_path / "out" / "claims.json").read_text())
+    (cell,) = rep["rate"]
+    assert cell["group"] == "unbreakable" and cell["verdict"] == "too few seeds" and cell["seeds"] == [1, 1]
+    md = (tmp_path / "out" / "claims.md").read_text()
+    assert "**Rate independence**" in md and f"at {main['sigma_kPa']:g} kPa **too few seeds** (1/1 seeds)" in md
+    # without rate runs the page says so
+    (tmp_path / "b").mkdir()
+    assert claims.main(["--manifest", str(_write_profile(tmp_path / "b", runs)), "--out-dir", str(tmp_path / "o2")]) == 0
+    assert "no rate runs in this profile" in (tmp_path / "o2" / "claims.md").read_text()
