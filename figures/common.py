@@ -289,24 +289,6 @@ def ratio_numbers(run: Run, lower_box: bool = False) -> dict | None:
             "residual": rec["residual"]["ratio"]}
 
 
-def rel_change(value: float | None, ref: float | None) -> float | None:
-    """(value − ref) / |ref|, None when either is missing or ref is 0."""
-    if value is None or ref is None or not np.isfinite(value) or not np.isfinite(ref) or ref == 0:
-        return None
-    return float((value - ref) / abs(ref))
-
-
-def minmax_band(u_ref: np.ndarray, curves: list[tuple[np.ndarray, np.ndarray]]):
-    """(lo, hi) of several (u, y) curves interpolated onto u_ref (NaN outside a curve's range)."""
-    ys = np.vstack([np.interp(u_ref, u, y, left=np.nan, right=np.nan) for u, y in curves])
-    return np.nanmin(ys, axis=0), np.nanmax(ys, axis=0)
-
-
-def pct(v: float | None, f: str = "{:+.2f} %") -> str:
-    """A relative change as a signed percentage with a true minus ('–' when missing)."""
-    return "–" if v is None else style.num(100.0 * v, f)
-
-
 def write_json(out_dir: Path, stem: str, data: dict) -> Path:
     """DIR/STEM.json (sorted keys, fixed indent: byte-stable), atomically."""
     path = Path(out_dir) / f"{stem}.json"

@@ -26,6 +26,18 @@ LOWER = "shear_stress_lower_box"
 FACTOR_COLOURS = {0.5: "#1f77b4", 1.0: "#000000", 2.0: "#d62728"}
 
 
+def rel_change(value: float | None, ref: float | None) -> float | None:
+    """(value − ref) / |ref|, None when either is missing or ref is 0."""
+    if value is None or ref is None or not math.isfinite(value) or not math.isfinite(ref) or ref == 0:
+        return None
+    return float((value - ref) / abs(ref))
+
+
+def pct(v: float | None, f: str = "{:+.2f} %") -> str:
+    """A relative change as a signed percentage with a true minus ('–' when missing)."""
+    return "–" if v is None else style.num(100.0 * v, f)
+
+
 def factor_colour(f: float) -> str:
     return FACTOR_COLOURS.get(f, "#7f7f7f")
 
@@ -41,8 +53,8 @@ def run_row(r: common.Run, ref: common.Run | None) -> dict:
     for key, lower in (("upper_box", False), ("lower_box", True)):
         base = None if ref is None else common.ratio_numbers(ref, lower_box=lower)
         if row[key] is not None:
-            row[key]["peak_change"] = common.rel_change(row[key]["peak"], base and base["peak"])
-            row[key]["residual_change"] = common.rel_change(row[key]["residual"], base and base["residual"])
+            row[key]["peak_change"] = rel_change(row[key]["peak"], base and base["peak"])
+            row[key]["residual_change"] = rel_change(row[key]["residual"], base and base["residual"])
     return row
 
 
@@ -89,10 +101,10 @@ def caption_tables(groups: list[dict]) -> str:
             up, lo = row["upper_box"], row["lower_box"]
             t.append(f"| {g['group']} | {g['sigma_kPa']:g} | {row['seed']} | {row['factor']:g}× | "
                      f"{common._fmt(row['shear_velocity_mm_s'], '{:g}')} | {common._fmt(row['inertial_number_max'])} | "
-                     f"{common.pct(row['damping_work_fraction'], '{:.1f} %')} | {val(up, 'peak')} | {common.pct(up and up.get('peak_change'))} | {val(up, 'residual')} | "
-                     f"{common.pct(up and up.get('residual_change'))} | {val(lo, 'peak')} | "
-                     f"{common.pct(lo and lo.get('peak_change'))} | {val(lo, 'residual')} | "
-                     f"{common.pct(lo and lo.get('residual_change'))} |")
+                     f"{pct(row['damping_work_fraction'], '{:.1f} %')} | {val(up, 'peak')} | {pct(up and up.get('peak_change'))} | {val(up, 'residual')} | "
+                     f"{pct(up and up.get('residual_change'))} | {val(lo, 'peak')} | "
+                     f"{pct(lo and lo.get('peak_change'))} | {val(lo, 'residual')} | "
+                     f"{pct(lo and lo.get('residual_change'))} |")
     v = ["| group | σn (kPa) | measure | n 1× / 0.5× | mean 1× | mean 0.5× | difference | se | verdict |",
          "|---|---|---|---|---|---|---|---|---|"]
     for g in groups:

@@ -24,6 +24,12 @@ OFF_COLOUR = "#1f77b4"
 QUANTITIES = (("peak", "peak τ/σ", "{:.3f}"), ("crushed", "crushed originals (final)", "{:.0f}"))
 
 
+def minmax_band(u_ref: np.ndarray, curves: list[tuple[np.ndarray, np.ndarray]]):
+    """(lo, hi) of several (u, y) curves interpolated onto u_ref (NaN outside a curve's range)."""
+    ys = np.vstack([np.interp(u_ref, u, y, left=np.nan, right=np.nan) for u, y in curves])
+    return np.nanmin(ys, axis=0), np.nanmax(ys, axis=0)
+
+
 def scaling_on(run: common.Run, manifest: common.Manifest) -> bool:
     """Whether the run had inertial-mass scaling: the manifest's `inertial_mass_scaling`, else
     the result's resolved config, else the name (`_on` / `_off`)."""
@@ -155,7 +161,7 @@ def draw(cases: list[dict]):
             lab = f"shaded: min–max over {len(c['seed_runs'])} seeds (scaling on)"
             for ax, fn in ((ax_t, common.stress_ratio_curve), (ax_c, common.crushed_originals_curve)):
                 u_ref = fn(on_res)[0]
-                lo, hi = common.minmax_band(u_ref, [fn(r.load()) for r in c["seed_runs"]])
+                lo, hi = minmax_band(u_ref, [fn(r.load()) for r in c["seed_runs"]])
                 ax.fill_between(u_ref, lo, hi, color=colour, alpha=0.18, linewidth=0, label=lab)
         for res, key, col in ((on_res, "on", colour), (off_res, "off", OFF_COLOUR)):
             lab = f"inertial-mass scaling {key}"
