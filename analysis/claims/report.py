@@ -1,5 +1,6 @@
 """Every claim on the ensemble, and the report: claims.json (everything) and claims.md (one
-row per claim a reviewer reads in a minute, the details below).
+row per claim a reviewer reads in a minute, the details below), headed by the protocol and
+the rate-independence verdict of analysis.rate.
 
     /usr/bin/python3 -m analysis.claims --manifest MANIFEST.json --out-dir DIR
 """
@@ -11,7 +12,7 @@ import math
 import sys
 from pathlib import Path
 
-from analysis import metrics
+from analysis import metrics, rate
 from analysis.atomic import write_text_atomic
 from analysis.claims.crushing import tension
 from analysis.claims.ensemble import Ensemble
@@ -19,6 +20,7 @@ from analysis.claims.registry import CLAIMS, Claim
 from analysis.claims.runs import RunData, load_runs, protocol
 from analysis.claims.verdict import NOT_EVALUABLE, VERDICTS, NotEvaluable, Verdict
 from analysis.config import check_config, load_config
+from analysis.manifest import run_of
 
 
 def evaluate(claim: Claim, E: Ensemble, cfg: dict) -> Verdict:
@@ -56,6 +58,28 @@ def check(runs: list[RunData], cfg: dict) -> dict:
             "ensemble": cfg["ensemble"], "onset": onset_context(runs, cfg)}
 
 
+def rate_evidence(manifest: dict, where: str) -> tuple[list[dict], list[str]]:
+    """The rate-independence verdicts (analysis.rate: the ensemble test of 0.5× against 1× the
+    velocity) of the manifest's kind-'rate' runs, one per group and stress; what cannot be
+    read becomes a problem, not a verdict."""
+    try:
+        runs = [run_of(e, where, i) for i, e in enumerate(manifest.get("runs", [])) if e.get("kind") == "rate"]
+        cells = rate.study(runs)
+    except SystemExit as e:
+        return [], [f"rate evidence: {e}"]
+    return [{"group": c["group"], "sigma_kPa": c["sigma_kPa"], **c["verdict"]} for c in cells], []
+
+
+def rate_line(cells: list[dict]) -> str:
+    """The claims page's sentence on rate independence (docs/spec.md §2.4)."""
+    head = ("**Rate independence** (docs/spec.md §2.4; analysis/rate.py: the ensemble test of 0.5× against 1× "
+            "the shear velocity): ")
+    if not cells:
+        return head + "no rate runs in this profile."
+    return head + "; ".join(f"{c['group']} at {c['sigma_kPa']:g} kPa **{c['verdict']}** ({c['seeds'][0]}/"
+                            f"{c['seeds'][1]} seeds)" for c in cells) + "."
+
+
 def onset_context(runs: list[RunData], cfg: dict) -> dict:
     """What the onset fraction means for these specimens (the weak tail, config/claims.yaml)."""
     f = cfg["analysis"]["onset_fraction"]
@@ -64,7 +88,7 @@ def onset_context(runs: list[RunData], cfg: dict) -> dict:
     if not br or not n0:
         return {"fraction": f}
     m = br[0].s.get("weibull_modulus") or 3.3
-    d0, d = 3e-3, 5e-3  # SPEC §2.2's d0 and the originals' size, as config/claims.yaml argues
+    d0, d = 3e-3, 5e-3  # docs/spec.md §2.2's d0 and the originals' size, as config/claims.yaml argues
     return {"fraction": f, "originals": n0, "count": metrics.onset_count(n0, f),
             "strength_of_weakest_fraction_q0": metrics.weakest_strength_ratio(f, m, d, d0),
             "strength_of_weakest_one_q0": metrics.weakest_strength_ratio(1.0 / n0, m, d, d0)}
@@ -93,6 +117,8 @@ def render_md(report: dict, profile: str, commit: str) -> str:
          "seeds, paired within a seed's specimens), fails when its opposite does, and is inconclusive otherwise; "
          "with one seed nothing is measured and comparisons are inconclusive. Definitions: docs/claims.md; "
          "thresholds: config/claims.yaml.", ""]
+    if "rate" in report:
+        L += [rate_line(report["rate"]), ""]
     if on.get("count"):
         L += [f"Crushing onset: the displacement at which {on['fraction']:.0%} of the originals ({on['count']} of "
               f"{on['originals']}) have crushed, first-step crushes left out; the weakest {on['fraction']:.0%} are "
@@ -128,11 +154,11 @@ def render_md(report: dict, profile: str, commit: str) -> str:
         if not e["parts"]:
             L.append(f"- {e['reason']}")
         L.append("")
-    L += ["## The C3/C4 tension (SPEC §4)", "",
+    L += ["## The C3/C4 tension (docs/spec.md §4)", "",
           "With Weibull strengths an original particle of size d survives its largest octahedral stress Q_i "
           "with probability exp(−(d/d0)³·(Q_i/q0)^m). Were the stress histories the same as in the q0 = 3.0 MPa "
           "group, raising q0 would scale every exponent by k = (3.0/q0)^m, and the crushed fraction F would be "
-          "at least k·F_3.0 (SPEC's bound; 1 − e^(−x) is concave) and, sharper, at least 1 − (1 − F_3.0)^k "
+          "at least k·F_3.0 (docs/spec.md §4's bound; 1 − e^(−x) is concave) and, sharper, at least 1 − (1 − F_3.0)^k "
           "(y ↦ 1 − (1 − y)^k is convex). A measured fraction below these bounds means crushing changed the "
           "stress histories (cascades, load shed), the only way C3 and C4 can hold together. Ensemble means.", ""]
     if report["tension"]:
@@ -175,8 +201,9 @@ def main(argv=None) -> int:
         return 2
     runs, problems = load_runs(manifest, str(a.manifest))
     report = check(runs, cfg)
+    report["rate"], rate_problems = rate_evidence(manifest, str(a.manifest))
     report.update({"profile": manifest.get("profile"), "commit": manifest.get("commit"),
-                   "problems": problems, "config": cfg})
+                   "problems": problems + rate_problems, "config": cfg})
     write_text_atomic(a.out_dir / "claims.json",
                       json.dumps(json_safe(report), indent=1, allow_nan=False, default=str) + "\n")
     write_text_atomic(a.out_dir / "claims.md", render_md(report, str(manifest.get("profile")),

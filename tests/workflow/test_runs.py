@@ -176,6 +176,20 @@ def test_variants_share_the_specimens_and_alias_the_identical_run():
     assert plan2.variant_summaries("same") == [main[n]["summary"] for n in (1, 2, 3)]
 
 
+def test_variants_that_differ_only_in_crushing_share_their_unbreakable_runs():
+    cfg = copy.deepcopy(load("study_scatter"))
+    cfg["variants"] = {"g1": {"shear": {"displacement_mm": 4.0}},
+                       "g2": {"shear": {"displacement_mm": 4.0}, "crushing": {"growth_ms": 6.0}}}
+    plan = Plan(cfg)
+    by = {(e["variant"], e["group"], e["seed"]): e for e in plan.runs if e.get("variant")}
+    for n in range(1, 6):
+        assert by[("g1", "unbreakable", n)]["alias_of"] is None                 # run once ...
+        assert by[("g2", "unbreakable", n)]["alias_of"] == by[("g1", "unbreakable", n)]["name"]  # ... shared
+        assert by[("g2", "q5.50", n)]["alias_of"] is None                       # growth differs: a run
+        assert by[("g2", "q5.50", n)]["config"]["crushing"]["growth_ms"] == 6.0
+    assert by[("g1", "unbreakable", 1)]["summary"] in plan.variant_summaries("g2")
+
+
 def test_variant_crushing_keys_skip_unbreakable_runs_and_typos_are_named():
     cfg = load("study_scatter")
     plan = Plan(cfg)

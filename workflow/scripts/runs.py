@@ -24,6 +24,7 @@ files ("alias_of"); only distinct simulations are run.
 from __future__ import annotations
 
 import copy
+import json
 import re
 
 GROUP_RE = re.compile(r"^(unbreakable|q([0-9]+\.[0-9]{2}))$")
@@ -226,12 +227,18 @@ class Plan:
                            "velocity_factor": 1.0, "inertial_mass_scaling": None,
                            "state": name, "config": cfg})
 
+        # A variant run that is the same simulation as the main run or as an earlier variant's
+        # (e.g. variants that differ only in crushing keys, for the unbreakable group) is an alias.
+        variant_runs: dict[tuple, str] = {}
         for vname, over in (c.get("variants") or {}).items():
             for n in seeds:
                 for sigma in c["main"]["axial_stresses_kPa"]:
                     for group in c["main"]["groups"]:
                         e = self._variant_entry(vname, over, group, sigma, n)
-                        self._add(e, alias(group, sigma, n, e))
+                        key = (e["state"], json.dumps(e["config"] | {"description": ""}, sort_keys=True))
+                        same = alias(group, sigma, n, e) or variant_runs.get(key)
+                        self._add(e, same)
+                        variant_runs.setdefault(key, same or e["name"])
 
         r = c.get("rate", {})
         if r.get("enabled", False):

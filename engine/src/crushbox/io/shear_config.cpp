@@ -187,7 +187,7 @@ const std::vector<Section>& sections() {
          check_specimen_pre,
          check_specimen_post});
     t.push_back(
-        {"contact", "(the engine's rolling-resistance linear law, SPEC §2.1)",
+        {"contact", "(the engine's rolling-resistance linear law, docs/spec.md §2.1)",
          {{"kn_N_m", CB_FIELD(contact.kn), kNPerM, def(5.5e8), gt(0), S::paper, "normal contact stiffness"},
           {"ks_N_m", CB_FIELD(contact.ks), kNPerM, def(5.5e8), ge(0), S::paper, "tangential contact stiffness"},
           {"stiffness_scale", CB_FIELD(stiffness_scale), kNone, def(1.0),
@@ -278,14 +278,14 @@ const std::vector<Section>& sections() {
                          "local damping on velocities relative to the box half holding the particle",
                          "PFC: on absolute velocities"})),
            kNone, {0.0, "`box_halves`"}, {}, S::decided,
-           "(departs from SPEC §2.1) `box_halves`: local damping acts on the velocity relative to the box half "
+           "(departs from docs/spec.md §2.1) `box_halves`: local damping acts on the velocity relative to the box half "
            "that holds the particle's centre; `absolute` is PFC's form, which drags the translating upper half "
            "(\"Damping while shearing\")"},
           {"contact_damping_ratio", CB_FIELD(shear_contact_damping), kNone, def(0.0),
            in_co(0, 1, " (fraction of critical damping)"), S::decided,
            "contact dashpots (fraction of critical damping, normal and tangential) while shearing; 0 = none"}}});
     t.push_back(
-        {"crushing", "(SPEC §2.2–2.3; shear stage only, `core/fragmentation.*`)",
+        {"crushing", "(docs/spec.md §2.2–2.3; shear stage only, `core/fragmentation.*`)",
          {{"unbreakable", CB_FIELD(unbreakable), kNone, def(1), {}, S::paper,
            "the unbreakable group; `false` switches crushing on (the workflow's group name sets it)"},
           {"q0_MPa", CB_FIELD(crushing.strength.q0), kMPa, def(5.5), gt(0), S::paper,

@@ -29,7 +29,7 @@ struct ShearConfig {
   std::uint64_t seed = 0;
   double axial_stress = 0;  // σ_target on the platen [Pa]
 
-  // box (SPEC §2.4)
+  // box (docs/spec.md §2.4)
   double box_width = 0;   // W, square plan W × W [m]
   double box_height = 0;  // H, split at H/2 [m]
 
@@ -42,7 +42,7 @@ struct ShearConfig {
   double loose_porosity = 0;           // porosity of the taller placement space [-]
   std::int64_t placement_attempts = 0; // random tries per particle before giving up
 
-  // contact and dynamics (SPEC §2.1)
+  // contact and dynamics (docs/spec.md §2.1)
   ContactParams contact;               // kn, ks as given [N/m], mu, mu_roll (dashpots off)
   double stiffness_scale = 0;          // multiplies kn and ks in the run (Apparatus::contact_params) [-]
   double wall_friction = 0;            // [-]
@@ -84,7 +84,7 @@ struct ShearConfig {
   double shear_ramp = 0;               // displacement imposed while the velocity ramps up from 0 [m]
   double flap_length = 0;              // [m]
 
-  // crushing (SPEC §2.2–2.3), in the shear stage only
+  // crushing (docs/spec.md §2.2–2.3), in the shear stage only
   bool unbreakable = false;
   CrushParams crushing;                // growth_stress_limit and growth_steps are derived
   // Duration of the children's radius growth [s] (crushing.growth_ms): simulated time, so
