@@ -4,6 +4,11 @@ file(GLOB CRUSHBOX_SHEAR_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/s
 add_library(crushbox_core
   src/crushbox/core/particles.cpp
   src/crushbox/core/wall.cpp
+  src/crushbox/core/contact_archive.cpp
+  src/crushbox/core/neighbour_list.cpp
+  src/crushbox/core/pair_forces.cpp
+  src/crushbox/core/wall_contacts.cpp
+  src/crushbox/core/integrator.cpp
   src/crushbox/core/simulation.cpp
   src/crushbox/core/fragmentation.cpp
   ${CRUSHBOX_SHEAR_SOURCES})

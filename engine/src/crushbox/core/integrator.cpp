@@ -1,0 +1,49 @@
+#include "crushbox/core/integrator.hpp"
+
+#include <cmath>
+
+namespace crushbox {
+
+namespace {
+inline int sign_component(double x) { return (x > 0.0) - (x < 0.0); }
+}  // namespace
+
+void Integrator::step(Particles& P, std::vector<Wall>& walls, double dt, const Vec3& gravity, double alpha,
+                      const DampingFrame& frame_in, bool parallel) {
+  const std::size_t n = P.size();
+  const Vec3 g = gravity;
+  const DampingFrame frame = frame_in;
+  damping_w_.assign(alpha > 0.0 ? n : 0, 0.0);
+#pragma omp parallel for schedule(static) if (parallel)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (P.fixed[i]) continue;
+    Vec3 f = P.f[i] + P.m[i] * g;  // gravity on the physical mass
+    Vec3 t = P.t[i];
+    if (alpha > 0.0) {
+      // PFC local damping: F_d = −α·|F_k|·sign(v_k − v_ref,k), per component (v_ref = 0
+      // unless the damping frame is split, see DampingFrame)
+      const Vec3 vr = P.v[i] - frame.reference(P.x[i]);
+      Vec3 fd, td;
+      for (int a = 0; a < 3; ++a) {
+        fd[a] = -alpha * std::abs(f[a]) * sign_component(vr[a]);
+        td[a] = -alpha * std::abs(t[a]) * sign_component(P.w[i][a]);
+      }
+      f += fd;
+      t += td;
+      const Vec3 v0 = P.v[i], w0 = P.w[i];
+      P.v[i] += (dt * P.inv_m[i]) * f;
+      P.w[i] += (dt * P.inv_i[i]) * t;
+      damping_w_[i] = 0.5 * dt * (fd.dot(v0 + P.v[i]) + td.dot(w0 + P.w[i]));
+    } else {
+      P.v[i] += (dt * P.inv_m[i]) * f;
+      P.w[i] += (dt * P.inv_i[i]) * t;
+    }
+    P.x[i] += dt * P.v[i];
+  }
+  double w = 0.0;
+  for (double wi : damping_w_) w += wi;
+  damping_work_ = w;
+  for (Wall& wl : walls) wl.centre += dt * wl.velocity;
+}
+
+}  // namespace crushbox
