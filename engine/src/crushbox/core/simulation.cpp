@@ -135,7 +135,8 @@ void Simulation::gather() {
     Vec3 f = particles.f[i], t = particles.t[i];
     Sym3 s = particles.stress[i];
     pairs_.add_cross(list_, i, f, t, s);
-    wall_contacts_.add(i, particles, walls, list_, dt, f, t, s);
+    // most particles have no wall candidate: no call for them
+    if (list_.wall_begin(i) != list_.wall_begin(i + 1)) wall_contacts_.add(i, particles, walls, list_, dt, f, t, s);
     s *= 1.0 / sphere_volume(particles.r[i]);
     particles.f[i] = f;
     particles.t[i] = t;
