@@ -26,10 +26,9 @@ seeds: {enabled: false}
 vtk: {enabled: false}
 compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135]]
 
-# Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the
-# breakable specimens crush in an avalanche during the first ~2 mm at stiffness x1. The same
-# specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms say whether the
-# avalanche is the growth's. (The unbreakable runs of the three are one simulation: aliases.)
+# Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
+# specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms. (The unbreakable
+# runs of the three are one simulation: aliases.)
 variants:
   g15:
     shear: {displacement_mm: 4.0}
