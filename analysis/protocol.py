@@ -69,8 +69,17 @@ def measures(s: dict) -> dict[str, tuple[float | None, str]]:
         st = s.get("start") or {}
         out["start_crushes"] = (st.get("crushes_in_window"), "-")
         out["start_trailing_wall_share"] = (st.get("trailing_wall_share"), "-")
-        out["damping_work_fraction"] = ((s.get("engine_balances") or {}).get("damping_work_fraction"), "-")
+        b = s.get("engine_balances") or {}
+        out["damping_work_fraction"] = (b.get("damping_work_fraction"), "-")
+        out["growth_work_fraction"] = (_ratio(b.get("growth_work_J"), b.get("wall_work_J")), "-")
+        gen = c.get("events_by_generation") or []
+        out["child_crush_share"] = (_ratio(sum(gen[1:]), sum(gen)) if gen else None, "-")
     return out
+
+
+def _ratio(a, b):
+    """a/b, None where either is missing or b is not positive (a run without wall work)."""
+    return None if a is None or b is None or not b > 0 else a / b
 
 
 def group_of(s: dict) -> str:

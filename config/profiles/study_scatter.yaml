@@ -45,4 +45,21 @@ variants:
 # velocity; growth stays 1.5 ms (a physical time) and the ramp 0.5 mm.
   v400:
     shear: {velocity_mm_s: 400}
-compare: [[start0, start05], [ensemble, v400]]
+# The candidate protocol of docs/protocol.md "Growth" (children growing over 4.5 ms) to
+# 17.6 mm, and the rate test on it: 100 mm/s against 200 mm/s. The unbreakable runs of g45
+# are the main ensemble's (crushing keys do not apply to them).
+  g45:
+    crushing: {growth_ms: 4.5}
+  v100:
+    shear: {velocity_mm_s: 100}
+    crushing: {growth_ms: 4.5}
+
+# The rate effect's suspect, local damping (docs/protocol.md, "Rate"): the candidate at 200
+# and 400 mm/s with alpha = 0.1 instead of 0.7.
+  a01:
+    shear: {local_damping: 0.1}
+    crushing: {growth_ms: 4.5}
+  v400a01:
+    shear: {velocity_mm_s: 400, local_damping: 0.1}
+    crushing: {growth_ms: 4.5}
+compare: [[start0, start05], [ensemble, v400], [ensemble, g45], [g45, v100], [g45, a01], [a01, v400a01]]

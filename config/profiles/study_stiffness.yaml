@@ -1,12 +1,15 @@
 # Protocol study 3 (issue 16 step 4, docs/protocol.md "Stiffness"): study 1 (study_scatter)
 # again at the paper's contact stiffness (kn = 5.5e8 N/m, stiffness_scale 1), seeds 1-3, to
-# test whether stiffness x 0.1 changes any measure beyond the seed scatter. Every other key
-# is study 1's. The test compares this ensemble with study 1's committed table.
+# test whether stiffness x 0.1 changes any measure beyond the seed scatter. The children grow
+# over 15 ms, ten times study 1's 1.5 ms, so that a growing child builds force on jammed
+# neighbours at study 1's rate kn * dr/dt (docs/protocol.md, "Stiffness"); every other key is
+# study 1's. The test compares this ensemble with study 1's committed table.
 #   snakemake --cores 2 --configfile config/profiles/study_stiffness.yaml -- protocol
 profile: study_stiffness
 description: >-
-  Protocol study 3, contact stiffness: study 1 at the paper's kn (stiffness x1), seeds 1-3,
-  against study 1 (stiffness x0.1, seeds 1-5).
+  Protocol study 3, contact stiffness: study 1 at the paper's kn (stiffness x1, growth 15 ms
+  for study 1's growth force rate), seeds 1-3, against study 1 (stiffness x0.1, growth
+  1.5 ms, seeds 1-5).
 
 main:
   groups: [unbreakable, q5.50]
@@ -17,7 +20,7 @@ main:
     servo: {max_velocity_mm_s: 200}
     shear: {velocity_mm_s: 200, ramp_mm: 0.5, local_damping: 0.7}
 
-crushing: {growth_ms: 1.5, d_lim_mm: 3.2}
+crushing: {growth_ms: 15, d_lim_mm: 3.2}
 threads: {prepare: 1, shear: 1, validation: 1}
 validation: {enabled: false}
 rate: {enabled: false}
@@ -27,17 +30,26 @@ vtk: {enabled: false}
 compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135]]
 
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
-# specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms. (The unbreakable
-# runs of the three are one simulation: aliases.)
+# specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
+# 45 ms, study_growth's 4.5 ms at x 0.1 in units of the growth's force rate kn * dr/dt.
 variants:
   g15:
+    groups: [q5.50]
     shear: {displacement_mm: 4.0}
+    crushing: {growth_ms: 1.5}
     output: {snapshots_mm: [0, 2.0, 4.0]}
   g45:
+    groups: [q5.50]
     shear: {displacement_mm: 4.0}
     crushing: {growth_ms: 4.5}
     output: {snapshots_mm: [0, 2.0, 4.0]}
   g135:
+    groups: [q5.50]
     shear: {displacement_mm: 4.0}
     crushing: {growth_ms: 13.5}
     output: {snapshots_mm: [0, 2.0, 4.0]}
+  g450:
+    groups: [q5.50]
+    shear: {displacement_mm: 8.8}
+    crushing: {growth_ms: 45}
+    output: {snapshots_mm: [0, 2.0, 4.0, 8.8]}

@@ -22,8 +22,8 @@ def summary(seed, peak, unbreakable=True, dh=0.5e-3, crushed=(0.1, 0.2)):
                                                  {"displacement_m": 8.8e-3, "fraction": crushed[0]},
                                                  {"displacement_m": 17.6e-3, "fraction": crushed[1]}],
                          "onset_displacement_m": 1e-3, "first_event_displacement_m": 1e-5,
-                         "crushed_twice_fraction": 0.0}
-        s["engine_balances"] = {"damping_work_fraction": 0.5}
+                         "crushed_twice_fraction": 0.0, "events_by_generation": [30, 10, 0]}
+        s["engine_balances"] = {"damping_work_fraction": 0.5, "growth_work_J": 1.5, "wall_work_J": 6.0}
     return s
 
 
@@ -49,6 +49,17 @@ def test_breakable_measures_at_the_snapshot_displacements():
     assert "crushed_fraction_by_0mm" not in names
     assert names["onset_mm"]["mean"] == pytest.approx(1.0)
     assert {r["group"] for r in rows} == {"q5.50"}
+
+
+def test_growth_work_and_children_share_of_the_crushes():
+    s = summary(1, 0.7, False)
+    m = protocol.measures(s)
+    assert m["growth_work_fraction"][0] == pytest.approx(0.25)   # 1.5 J of 6 J
+    assert m["child_crush_share"][0] == pytest.approx(0.25)      # 10 of 40 events
+    s["engine_balances"]["wall_work_J"] = 0.0
+    s["crushing"]["events_by_generation"] = [0, 0, 0]
+    m = protocol.measures(s)
+    assert m["growth_work_fraction"][0] is None and m["child_crush_share"][0] is None
 
 
 def _write(tmp_path, name, peaks):

@@ -190,6 +190,21 @@ def test_variants_that_differ_only_in_crushing_share_their_unbreakable_runs():
     assert by[("g1", "unbreakable", 1)]["summary"] in plan.variant_summaries("g2")
 
 
+def test_a_variant_may_shear_a_subset_of_the_main_groups():
+    cfg = copy.deepcopy(load("study_scatter"))
+    cfg["variants"] = {"g1": {"groups": ["q5.50"], "crushing": {"growth_ms": 6.0}}}
+    plan = Plan(cfg)
+    var = [e for e in plan.runs if e.get("variant") == "g1"]
+    assert [(e["group"], e["seed"]) for e in var] == [("q5.50", n) for n in range(1, 6)]
+    assert all("groups" not in e["config"] for e in var)
+    import json
+    keys = json.loads((REPO / "workflow" / "schemas" / "engine_keys.json").read_text())
+    assert plan.engine_key_errors(keys) == []
+    cfg["variants"]["g1"]["groups"] = ["q3.00"]
+    with pytest.raises(ValueError, match=r"variants\.g1\.groups: q3\.00 not in main\.groups"):
+        Plan(cfg)
+
+
 def test_variant_crushing_keys_skip_unbreakable_runs_and_typos_are_named():
     cfg = load("study_scatter")
     plan = Plan(cfg)

@@ -180,7 +180,14 @@ properties:
     propertyNames: {pattern: "^[a-z][a-z0-9]*$"}
     additionalProperties:
       type: object
-      propertyNames: {enum: [shear, crushing, output]}
+      propertyNames: {enum: [shear, crushing, output, groups]}
+      properties:
+        groups:
+          description: the main groups this variant shears (default all of main.groups)
+          type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: string}
   compare:
     description: >-
       pairs [A, B] of protocol tables for the ensemble test, B against A; a table is a variant's

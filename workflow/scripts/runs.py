@@ -17,7 +17,9 @@ Names (docs/workflow.md):
            seed{n}_{group}_s{sigma}             kind seed (main seed = the main run, if any)
            {variant}_{group}_s{sigma}_seed{n}   kind variant: the main matrix of every seed with
                                                 the engine keys of variants.{variant} (shear,
-                                                crushing, output: the specimens are shared)
+                                                crushing, output: the specimens are shared),
+                                                for the main groups it lists in `groups` (all if
+                                                it lists none)
 A manifest entry whose run is the same simulation as a main run points at the main run's
 files ("alias_of"); only distinct simulations are run.
 """
@@ -231,9 +233,15 @@ class Plan:
         # (e.g. variants that differ only in crushing keys, for the unbreakable group) is an alias.
         variant_runs: dict[tuple, str] = {}
         for vname, over in (c.get("variants") or {}).items():
+            over = dict(over)
+            groups = over.pop("groups", None) or c["main"]["groups"]
+            unknown = [g for g in groups if g not in c["main"]["groups"]]
+            if unknown:
+                raise ValueError(f"variants.{vname}.groups: {', '.join(unknown)} not in main.groups "
+                                 f"({', '.join(c['main']['groups'])}): a variant shears the main specimens")
             for n in seeds:
                 for sigma in c["main"]["axial_stresses_kPa"]:
-                    for group in c["main"]["groups"]:
+                    for group in [g for g in c["main"]["groups"] if g in groups]:
                         e = self._variant_entry(vname, over, group, sigma, n)
                         key = (e["state"], json.dumps(e["config"] | {"description": ""}, sort_keys=True))
                         same = alias(group, sigma, n, e) or variant_runs.get(key)
@@ -299,7 +307,7 @@ class Plan:
                 errors += unknown_keys(c[section]["run"], keys, f"{section}.run")
         errors += unknown_keys(c.get("crushing", {}), keys["crushing"], "crushing")
         for vname, over in (c.get("variants") or {}).items():
-            errors += unknown_keys(over, keys, f"variants.{vname}")
+            errors += unknown_keys({k: v for k, v in over.items() if k != "groups"}, keys, f"variants.{vname}")
         if errors:
             return errors
         for name, cfg in list(self.states.items()) + [(e["name"], e["config"]) for e in self.simulations()]:

@@ -1,0 +1,38 @@
+# Protocol study 4 (issue 16 step 3, docs/protocol.md "Growth"): the convergence of the
+# children's growth duration at the protocol of study 1 (study_scatter: 250 kPa, 200 mm/s
+# after the 0.5 mm ramp, stiffness x 0.1, d_lim 3.2 mm, UFR 1e-5), seeds 1-3, at q0 = 3.0
+# and 5.5 MPa, sheared 8.8 mm. Growth 1.5 ms (study 1's) in the main matrix, 0.5, 4.5 and
+# 13.5 ms in the variants: a factor 27.
+#   snakemake --cores 2 --configfile config/profiles/study_growth.yaml -- protocol
+profile: study_growth
+description: >-
+  Protocol study 4, growth convergence: study 1's protocol (stiffness x0.1, 200 mm/s, d_lim
+  3.2 mm) at q0 3.0 and 5.5 MPa, 250 kPa, seeds 1-3, 8.8 mm, children growing over 0.5,
+  1.5, 4.5 and 13.5 ms.
+
+main:
+  groups: [q3.00, q5.50]
+  axial_stresses_kPa: [250]
+  seeds: [1, 2, 3]
+  run:
+    contact: {stiffness_scale: 0.1}
+    servo: {max_velocity_mm_s: 200}
+    shear: {velocity_mm_s: 200, ramp_mm: 0.5, local_damping: 0.7, displacement_mm: 8.8}
+    output: {snapshots_mm: [0, 2.0, 4.0, 8.8]}
+
+crushing: {growth_ms: 1.5, d_lim_mm: 3.2}
+threads: {prepare: 1, shear: 1, validation: 1}
+validation: {enabled: false}
+rate: {enabled: false}
+scaling: {enabled: false}
+seeds: {enabled: false}
+vtk: {enabled: false}
+
+variants:
+  g05:
+    crushing: {growth_ms: 0.5}
+  g45:
+    crushing: {growth_ms: 4.5}
+  g135:
+    crushing: {growth_ms: 13.5}
+compare: [[ensemble, g05], [ensemble, g45], [ensemble, g135], [g45, g135]]
