@@ -1,10 +1,11 @@
 #!/usr/bin/python3
 """The plot of one protocol comparison (docs/protocol.md): the seed-ensemble mean curves of
-two protocol tables, A and B (analysis.protocol `table --curves`), one row per group and axial
-stress found in both, τ/σ, height change and crushed fraction of the originals against the
-shear displacement, each mean with a band of ±2 standard errors (the ensemble test's margin).
+two protocol tables, A and B (analysis.protocol `table --curves`), or of a series of tables
+(e.g. growth durations, in the order given), one row per group and axial stress found in all,
+τ/σ, height change and crushed fraction of the originals against the shear displacement,
+each mean with a band of ±2 standard errors (the ensemble test's margin).
 
-    /usr/bin/python3 figures/protocol_plot.py A_curves.csv B_curves.csv --names A B -o OUT.png
+    /usr/bin/python3 figures/protocol_plot.py A_curves.csv B_curves.csv [...] --names A B [...] -o OUT.png
 
 Writes OUT.png and OUT.pdf (figures.style.save_figure). Bad input: one line naming the file,
 exit status 2.
@@ -27,11 +28,16 @@ SCALE = {"crushed_fraction": 100.0}
 COLOURS = ("#000000", "#d62728")
 
 
-def plot(a: dict, b: dict, names: tuple[str, str], out: Path) -> list[Path]:
-    cells = sorted({k[:2] for k in a} & {k[:2] for k in b},
+def colours(n: int) -> list:
+    """Black and red for a comparison; for a series, an ordered colour map."""
+    return list(COLOURS) if n == 2 else [plt.cm.viridis(k / (n - 1)) for k in range(n)]
+
+
+def plot(tables: list[dict], names: list[str], out: Path) -> list[Path]:
+    cells = sorted(set.intersection(*({k[:2] for k in t} for t in tables)),
                    key=lambda c: (c[0] == protocol.GROUP_UNBREAKABLE, c))
     if not cells:
-        raise ValueError("the two curve tables share no group and axial stress")
+        raise ValueError("the curve tables share no group and axial stress")
     fig, axes = plt.subplots(len(cells), len(COLUMNS), figsize=(11, 3.0 * len(cells)), squeeze=False)
     for row, (group, sigma) in enumerate(cells):
         for col, (measure, label) in enumerate(COLUMNS):
@@ -39,7 +45,7 @@ def plot(a: dict, b: dict, names: tuple[str, str], out: Path) -> list[Path]:
             ax.set_xlabel("shear displacement [mm]")
             ax.set_ylabel(label)
             drawn = False
-            for table, name, colour in zip((a, b), names, COLOURS):
+            for table, name, colour in zip(tables, names, colours(len(tables))):
                 c = table.get((group, sigma, measure))
                 if c is None:
                     continue
@@ -54,29 +60,34 @@ def plot(a: dict, b: dict, names: tuple[str, str], out: Path) -> list[Path]:
             ax.set_title(f"{style.group_label(group)}, {style.sigma_label(sigma)}", fontsize="small")
             if row == 0 and col == 0:
                 ax.legend(fontsize="small")
-    style.note(fig, f"{names[1]} against {names[0]}: seed-ensemble means, bands ±2 standard errors")
+    what = f"{names[1]} against {names[0]}" if len(tables) == 2 else "series " + ", ".join(names)
+    style.note(fig, f"{what}: seed-ensemble means, bands ±2 standard errors")
     fig.tight_layout()
     return style.save_figure(fig, out.parent, out.stem)
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("a")
-    ap.add_argument("b")
-    ap.add_argument("--names", nargs=2, default=["A", "B"])
+    ap.add_argument("tables", nargs="+", help="curve tables (TABLE_curves.csv), at least two")
+    ap.add_argument("--names", nargs="+", help="one name per table (default A, B, ...)")
     ap.add_argument("-o", "--output", required=True, type=Path, help="OUT.png (and OUT.pdf)")
     args = ap.parse_args(argv)
+    names = args.names or [chr(ord("A") + k) for k in range(len(args.tables))]
+    if len(args.tables) < 2 or len(names) != len(args.tables):
+        print(f"protocol_plot: {len(args.tables)} tables and {len(names)} names: give at least two "
+              "tables and one name each", file=sys.stderr)
+        return 2
     tables = []
-    for path in (args.a, args.b):
+    for path in args.tables:
         try:
             tables.append(protocol.read_curves(path))
         except (OSError, ValueError, KeyError) as e:
             print(f"protocol_plot: {path}: {e}", file=sys.stderr)
             return 2
     try:
-        plot(*tables, tuple(args.names), args.output)
+        plot(tables, names, args.output)
     except ValueError as e:
-        print(f"protocol_plot: {args.a}, {args.b}: {e}", file=sys.stderr)
+        print(f"protocol_plot: {', '.join(args.tables)}: {e}", file=sys.stderr)
         return 2
     return 0
 

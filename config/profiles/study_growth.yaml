@@ -36,3 +36,4 @@ variants:
   g135:
     crushing: {growth_ms: 13.5}
 compare: [[ensemble, g05], [ensemble, g45], [ensemble, g135], [g45, g135]]
+series: {growth: [g05, ensemble, g45, g135]}

@@ -46,3 +46,12 @@ def test_tables_without_a_common_cell_or_not_curves_exit_2(tmp_path):
     bad.write_text("group,sigma_kPa\nq5.50,250\n")
     r = run(bad, b, "-o", tmp_path / "y.png")
     assert r.returncode == 2 and str(bad) in r.stderr and "not a protocol curves table" in r.stderr
+
+
+def test_a_series_of_tables_plots_in_one_figure_and_names_must_match(tmp_path):
+    tables = [curves_csv(tmp_path / f"g{k}.csv", 0.1 * k, False) for k in (1, 2, 3)]
+    r = run(*tables, "--names", "g1", "g2", "g3", "-o", tmp_path / "series_growth.png")
+    assert r.returncode == 0, r.stderr
+    assert (tmp_path / "series_growth.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    r = run(*tables, "--names", "g1", "g2", "-o", tmp_path / "bad.png")
+    assert r.returncode == 2 and "3 tables and 2 names" in r.stderr and not (tmp_path / "bad.png").exists()

@@ -87,7 +87,17 @@ def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     assert c["shear"] == shears
     assert c.get("protocol_compare", 0) == compares and c.get("protocol_compare_study", 0) == study_compares
     assert c.get("protocol_plot", 0) == compares and c.get("protocol_plot_study", 0) == study_compares
+    assert c.get("protocol_series", 0) == (1 if profile == "study_growth" else 0)
     assert "claims" not in c and "manifest" not in c
+
+
+def test_a_series_must_list_tables_of_the_profile(tmp_path):
+    overlay = tmp_path / "overlay.yaml"
+    overlay.write_text("series: {growth: [g05, g99]}\n")
+    r = snakemake("-n", "--cores", "2", "--quiet", "rules", "--configfile", "config/profiles/study_growth.yaml",
+                  str(overlay), "--config", "profile=dryrun_bad_series", "--", "protocol")
+    assert r.returncode != 0
+    assert "series.growth" in r.stdout + r.stderr and "must list tables of this profile" in r.stdout + r.stderr
 
 
 def test_protocol_compare_names_only_the_first_table_of_another_study(tmp_path):

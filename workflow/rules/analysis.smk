@@ -188,7 +188,27 @@ rule protocol_compare_study:
         " --names {wildcards.other}/{wildcards.a} {wildcards.b} -o {output} > {log} 2>&1"
 
 
+rule protocol_series:
+    # One figure of several tables' mean curves in the order the profile's `series` lists them
+    # (e.g. growth durations).
+    input:
+        tables=lambda w: [f"{P}/protocol/{t}_curves.csv" for t in protocol_series_tables(w.name)],
+        script="figures/protocol_plot.py",
+    output:
+        png=f"{P}/protocol/series_{{name}}.png",
+        pdf=f"{P}/protocol/series_{{name}}.pdf",
+    wildcard_constraints:
+        name="[a-z][a-z0-9]*",
+    params:
+        py=sys.executable,
+        names=lambda w: " ".join(protocol_series_tables(w.name)),
+    log:
+        f"{P}/logs/protocol/series_{{name}}.log",
+    shell:
+        "{params.py} {input.script} {input.tables} --names {params.names} -o {output.png} > {log} 2>&1"
+
+
 rule protocol:
-    # Target of a protocol study profile: every table and comparison.
+    # Target of a protocol study profile: every table, comparison and series.
     input:
         protocol_outputs(),

@@ -67,7 +67,7 @@ def protocol_summaries(wildcards):
 
 
 def protocol_outputs():
-    """Every table of the profile's protocol study and every comparison it lists."""
+    """Every table of the profile's protocol study, every comparison and series it lists."""
     tables = ["ensemble"] + list(config.get("variants") or {})
     out = [f"{P}/protocol/{t}.{ext}" for t in tables for ext in ("csv", "md")]
     out += [f"{P}/protocol/{t}_curves.csv" for t in tables]
@@ -75,7 +75,17 @@ def protocol_outputs():
         stems = PLAN.comparison_stems()
     except ValueError as e:
         raise WorkflowError(str(e))
-    return out + [f"{P}/protocol/{stem}.{ext}" for stem in stems for ext in ("md", "png")]
+    out += [f"{P}/protocol/{stem}.{ext}" for stem in stems for ext in ("md", "png")]
+    return out + [f"{P}/protocol/series_{name}.png" for name in config.get("series") or {}]
+
+
+def protocol_series_tables(name):
+    """The tables of the profile's series `name`, each `ensemble` or a variant."""
+    tables = (config.get("series") or {}).get(name)
+    known = ["ensemble"] + list(config.get("variants") or {})
+    if not tables or any(t not in known for t in tables):
+        raise WorkflowError(f"series.{name}: {tables!r} must list tables of this profile ({', '.join(known)})")
+    return tables
 
 
 def protocol_study_file(suffix):

@@ -198,6 +198,16 @@ properties:
       minItems: 2
       maxItems: 2
       items: {type: string, pattern: "^([a-z][a-z0-9_]*/)?[a-z][a-z0-9]*$"}
+  series:
+    description: >-
+      named series of protocol tables (`ensemble` or variants of this profile) drawn in one
+      figure, in the order listed (rule protocol_series: protocol/series_NAME.png)
+    type: object
+    propertyNames: {pattern: "^[a-z][a-z0-9]*$"}
+    additionalProperties:
+      type: array
+      minItems: 2
+      items: {type: string, pattern: "^[a-z][a-z0-9]*$"}
   fragments:
     description: arguments of `crushbox fragments` for Fig. 6
     type: object
