@@ -91,22 +91,23 @@ def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     assert "claims" not in c and "manifest" not in c
 
 
+def protocol_dry_run_with(tmp_path, profile: str, overlay: str):
+    """A protocol study's dry run with an overlay on its profile: (return code, output)."""
+    path = tmp_path / "overlay.yaml"
+    path.write_text(overlay)
+    r = snakemake("-n", "--cores", "2", "--quiet", "rules", "--configfile", f"config/profiles/{profile}.yaml",
+                  str(path), "--config", f"profile=dryrun_overlay_{profile}", "--", "protocol")
+    return r.returncode, r.stdout + r.stderr
+
+
 def test_a_series_must_list_tables_of_the_profile(tmp_path):
-    overlay = tmp_path / "overlay.yaml"
-    overlay.write_text("series: {growth: [g05, g99]}\n")
-    r = snakemake("-n", "--cores", "2", "--quiet", "rules", "--configfile", "config/profiles/study_growth.yaml",
-                  str(overlay), "--config", "profile=dryrun_bad_series", "--", "protocol")
-    assert r.returncode != 0
-    assert "series.growth" in r.stdout + r.stderr and "must list tables of this profile" in r.stdout + r.stderr
+    rc, out = protocol_dry_run_with(tmp_path, "study_growth", "series: {growth: [g05, g99]}\n")
+    assert rc != 0 and "series.growth" in out and "must list tables of this profile" in out
 
 
 def test_protocol_compare_names_only_the_first_table_of_another_study(tmp_path):
-    overlay = tmp_path / "overlay.yaml"
-    overlay.write_text("compare: [[ensemble, study_scatter/ensemble]]\n")
-    r = snakemake("-n", "--cores", "2", "--quiet", "rules", "--configfile", "config/profiles/study_stiffness.yaml",
-                  str(overlay), "--config", "profile=dryrun_bad_compare", "--", "protocol")
-    assert r.returncode != 0
-    assert "only the first table may be another study's" in r.stdout + r.stderr
+    rc, out = protocol_dry_run_with(tmp_path, "study_stiffness", "compare: [[ensemble, study_scatter/ensemble]]\n")
+    assert rc != 0 and "only the first table may be another study's" in out
 
 
 def test_lint_clean_but_for_software_deployment():
