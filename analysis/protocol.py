@@ -72,6 +72,10 @@ def measures(s: dict) -> dict[str, tuple[float | None, str]]:
         b = s.get("engine_balances") or {}
         out["damping_work_fraction"] = (b.get("damping_work_fraction"), "-")
         out["growth_work_fraction"] = (_ratio(b.get("growth_work_J"), b.get("wall_work_J")), "-")
+        # Children paused or still growing at the end hold less than their parents' volume:
+        # part of a breakable run's height change is this deficit, not dilatancy.
+        vb = s.get("volume_balance")
+        out["solid_volume_missing_fraction"] = (None if vb is None else 1.0 - vb, "-")
         gen = c.get("events_by_generation") or []
         out["child_crush_share"] = (_ratio(sum(gen[1:]), sum(gen)) if gen else None, "-")
     return out

@@ -51,9 +51,11 @@ def test_breakable_measures_at_the_snapshot_displacements():
     assert {r["group"] for r in rows} == {"q5.50"}
 
 
-def test_growth_work_and_children_share_of_the_crushes():
+def test_growth_work_missing_volume_and_children_share_of_the_crushes():
     s = summary(1, 0.7, False)
+    s["volume_balance"] = 0.98
     m = protocol.measures(s)
+    assert m["solid_volume_missing_fraction"][0] == pytest.approx(0.02)
     assert m["growth_work_fraction"][0] == pytest.approx(0.25)   # 1.5 J of 6 J
     assert m["child_crush_share"][0] == pytest.approx(0.25)      # 10 of 40 events
     s["engine_balances"]["wall_work_J"] = 0.0

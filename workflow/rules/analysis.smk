@@ -201,7 +201,7 @@ rule protocol_series:
         name="[a-z][a-z0-9]*",
     params:
         py=sys.executable,
-        names=lambda w: " ".join(protocol_series_tables(w.name)),
+        names=lambda w: protocol_series_labels(w.name),
     log:
         f"{P}/logs/protocol/series_{{name}}.log",
     shell:

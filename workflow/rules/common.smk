@@ -80,12 +80,19 @@ def protocol_outputs():
 
 
 def protocol_series_tables(name):
-    """The tables of the profile's series `name`, each `ensemble` or a variant."""
-    tables = (config.get("series") or {}).get(name)
+    """The tables of the profile's series `name` in its order, each `ensemble` or a variant."""
+    tables = list((config.get("series") or {}).get(name) or [])
     known = ["ensemble"] + list(config.get("variants") or {})
     if not tables or any(t not in known for t in tables):
         raise WorkflowError(f"series.{name}: {tables!r} must list tables of this profile ({', '.join(known)})")
     return tables
+
+
+def protocol_series_labels(name):
+    """The legend labels of a series, shell-quoted: a mapping gives them, a list uses the names."""
+    series = config["series"][name]
+    return " ".join(shlex.quote(str(series[t]) if isinstance(series, dict) else t)
+                    for t in protocol_series_tables(name))
 
 
 def protocol_study_file(suffix):

@@ -201,13 +201,19 @@ properties:
   series:
     description: >-
       named series of protocol tables (`ensemble` or variants of this profile) drawn in one
-      figure, in the order listed (rule protocol_series: protocol/series_NAME.png)
+      figure, in the order listed (rule protocol_series: protocol/series_NAME.png); a list of
+      tables, or a mapping of table to legend label
     type: object
     propertyNames: {pattern: "^[a-z][a-z0-9]*$"}
     additionalProperties:
-      type: array
-      minItems: 2
-      items: {type: string, pattern: "^[a-z][a-z0-9]*$"}
+      oneOf:
+        - type: array
+          minItems: 2
+          items: {type: string, pattern: "^[a-z][a-z0-9]*$"}
+        - type: object
+          minProperties: 2
+          propertyNames: {pattern: "^[a-z][a-z0-9]*$"}
+          additionalProperties: {type: string}
   fragments:
     description: arguments of `crushbox fragments` for Fig. 6
     type: object
