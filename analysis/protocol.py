@@ -56,6 +56,7 @@ def measures(s: dict) -> dict[str, tuple[float | None, str]]:
         "inertial_number_median": ((s.get("inertial_number") or {}).get("median"), "-"),
         "wall_time_min": (None if s.get("wall_time_s") is None else s["wall_time_s"] / 60.0, "min"),
         "start_max_ratio": ((s.get("start") or {}).get("max_ratio_in_window"), "-"),
+        "damping_work_fraction": ((s.get("engine_balances") or {}).get("damping_work_fraction"), "-"),
     }
     if not s.get("unbreakable"):
         for row in c.get("crushed_fraction_by", []):
@@ -70,7 +71,6 @@ def measures(s: dict) -> dict[str, tuple[float | None, str]]:
         out["start_crushes"] = (st.get("crushes_in_window"), "-")
         out["start_trailing_wall_share"] = (st.get("trailing_wall_share"), "-")
         b = s.get("engine_balances") or {}
-        out["damping_work_fraction"] = (b.get("damping_work_fraction"), "-")
         out["growth_work_fraction"] = (_ratio(b.get("growth_work_J"), b.get("wall_work_J")), "-")
         # Children paused or still growing at the end hold less than their parents' volume:
         # part of a breakable run's height change is this deficit, not dilatancy.

@@ -37,7 +37,7 @@ variants:
     crushing: {growth_ms: 13.5}
 # A child advances its growth only while its mean stress is at most
 # crushing.growth_pause_stress_ratio x the axial stress (default 5, docs/shear.md): the same
-# durations with the limit at 2 and 1, so that a growing child cannot build the force that
+# durations with the limit at 2, so that a growing child cannot build the force that
 # crushes its neighbours however short the ramp (docs/protocol.md, "Growth").
   p2g05:
     crushing: {growth_ms: 0.5, growth_pause_stress_ratio: 2}
@@ -45,10 +45,8 @@ variants:
     crushing: {growth_ms: 1.5, growth_pause_stress_ratio: 2}
   p2g45:
     crushing: {growth_ms: 4.5, growth_pause_stress_ratio: 2}
-  p1g15:
-    crushing: {growth_ms: 1.5, growth_pause_stress_ratio: 1}
 compare: [[ensemble, g05], [ensemble, g45], [ensemble, g135], [g45, g135], [p2g15, p2g05], [p2g15, p2g45],
-          [ensemble, p2g15], [p2g15, p1g15], [g45, p2g15]]
+          [ensemble, p2g15], [g45, p2g15]]
 series:
   growth: {g05: growth 0.5 ms, ensemble: growth 1.5 ms, g45: growth 4.5 ms, g135: growth 13.5 ms}
   pause2: {p2g05: growth 0.5 ms pause 2, p2g15: growth 1.5 ms pause 2, p2g45: growth 4.5 ms pause 2}
