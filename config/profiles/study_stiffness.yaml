@@ -27,7 +27,7 @@ rate: {enabled: false}
 scaling: {enabled: false}
 seeds: {enabled: false}
 vtk: {enabled: false}
-compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135]]
+compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_growth/g45, g450]]
 
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
