@@ -237,16 +237,37 @@ void PairForces::compute(Particles& P, const NeighbourList& list, const Vec3& bo
   const std::size_t nslab = list.slab_count();
   const std::uint32_t* pi = list.direct().i.data();
   const std::uint32_t* pj = list.direct().j.data();
+  // The pairs come sorted by i, each with j > i, so no other pair adds into i while its
+  // run lasts: i's sums stay in registers through the run (the same additions in the same
+  // order, so the same bits), and only j's are read and written per pair.
   auto add_direct = [&](const PairChunk& c, std::size_t p0, int m) {
+    std::size_t cur = pi[p0];
+    double fi[3], ti[3];
+    Sym3 si;
+    auto load = [&] {
+      for (int k = 0; k < 3; ++k) { fi[k] = f[3 * cur + k]; ti[k] = tq[3 * cur + k]; }
+      si = s[cur];
+    };
+    auto store = [&] {
+      for (int k = 0; k < 3; ++k) { f[3 * cur + k] = fi[k]; tq[3 * cur + k] = ti[k]; }
+      s[cur] = si;
+    };
+    load();
     for (int q = 0; q < m; ++q) {
-      const std::size_t i = pi[p0 + q], j = pj[p0 + q], i3 = 3 * i, j3 = 3 * j;
-      f[i3] += c.fx[q]; f[i3 + 1] += c.fy[q]; f[i3 + 2] += c.fz[q];
+      const std::size_t i = pi[p0 + q], j = pj[p0 + q], j3 = 3 * j;
+      if (i != cur) {
+        store();
+        cur = i;
+        load();
+      }
+      fi[0] += c.fx[q]; fi[1] += c.fy[q]; fi[2] += c.fz[q];
       f[j3] -= c.fx[q]; f[j3 + 1] -= c.fy[q]; f[j3 + 2] -= c.fz[q];
-      tq[i3] += c.tix[q]; tq[i3 + 1] += c.tiy[q]; tq[i3 + 2] += c.tiz[q];
+      ti[0] += c.tix[q]; ti[1] += c.tiy[q]; ti[2] += c.tiz[q];
       tq[j3] += c.tjx[q]; tq[j3 + 1] += c.tjy[q]; tq[j3 + 2] += c.tjz[q];
-      add_scaled(s[i], c.ai[q], c.sxx[q], c.syy[q], c.szz[q], c.syz[q], c.sxz[q], c.sxy[q]);
+      add_scaled(si, c.ai[q], c.sxx[q], c.syy[q], c.szz[q], c.syz[q], c.sxz[q], c.sxy[q]);
       add_scaled(s[j], c.aj[q], c.sxx[q], c.syy[q], c.szz[q], c.syz[q], c.sxz[q], c.sxy[q]);
     }
+    store();
   };
   for (std::size_t phase = 0; phase < 2; ++phase) {
 #pragma omp parallel for schedule(static) if (parallel)
