@@ -27,7 +27,8 @@ rate: {enabled: false}
 scaling: {enabled: false}
 seeds: {enabled: false}
 vtk: {enabled: false}
-compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_growth/g45, g450]]
+compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_growth/g45, g450],
+          [study_scatter/a01, a01]]
 
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
@@ -53,3 +54,9 @@ variants:
     shear: {displacement_mm: 8.8}
     crushing: {growth_ms: 45}
     output: {snapshots_mm: [0, 2.0, 4.0, 8.8]}
+
+# The stiffness test of the unbreakable specimens again with local damping 0.1, the damping
+# at which study_scatter's rate effect vanished (docs/protocol.md, "Rate").
+  a01:
+    groups: [unbreakable]
+    shear: {local_damping: 0.1}
