@@ -54,12 +54,12 @@ variants:
     shear: {velocity_mm_s: 100}
     crushing: {growth_ms: 4.5}
 
-# The rate effect's suspect, local damping (docs/protocol.md, "Rate"): the unbreakable runs at
-# 200 and 400 mm/s with alpha = 0.1 instead of 0.7.
+# The rate effect's suspect, local damping (docs/protocol.md, "Rate"): the candidate at 200
+# and 400 mm/s with alpha = 0.1 instead of 0.7.
   a01:
-    groups: [unbreakable]
     shear: {local_damping: 0.1}
+    crushing: {growth_ms: 4.5}
   v400a01:
-    groups: [unbreakable]
     shear: {velocity_mm_s: 400, local_damping: 0.1}
+    crushing: {growth_ms: 4.5}
 compare: [[start0, start05], [ensemble, v400], [ensemble, g45], [g45, v100], [g45, a01], [a01, v400a01]]

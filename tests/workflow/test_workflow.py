@@ -74,7 +74,7 @@ def test_overlay_dry_run(profile):
 
 
 @pytest.mark.parametrize("profile, shears, compares, study_compares", [
-    ("study_scatter", 65, 6, 0), ("study_start", 6, 1, 0), ("study_stiffness", 21, 2, 3),
+    ("study_scatter", 75, 6, 0), ("study_start", 6, 1, 0), ("study_stiffness", 21, 2, 3),
     ("study_growth", 42, 8, 0)])
 def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     """A protocol study plans its prepares, shears, tables and comparisons (a comparison with
