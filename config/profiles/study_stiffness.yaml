@@ -56,7 +56,7 @@ variants:
     output: {snapshots_mm: [0, 2.0, 4.0, 8.8]}
 
 # The stiffness test of the unbreakable specimens again with local damping 0.1, the damping
-# at which study_scatter's rate effect vanished (docs/protocol.md, "Rate").
+# of study_scatter's variant a01 (why: docs/protocol.md, "Rate").
   a01:
     groups: [unbreakable]
     shear: {local_damping: 0.1}

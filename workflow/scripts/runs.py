@@ -30,6 +30,7 @@ import json
 import re
 
 GROUP_RE = re.compile(r"^(unbreakable|q([0-9]+\.[0-9]{2}))$")
+VARIANT_PLAN_KEYS = ("groups",)   # keys of a variant that shape the plan, not the engine config
 
 
 def deep_merge(base: dict, over: dict) -> dict:
@@ -233,8 +234,8 @@ class Plan:
         # (e.g. variants that differ only in crushing keys, for the unbreakable group) is an alias.
         variant_runs: dict[tuple, str] = {}
         for vname, over in (c.get("variants") or {}).items():
-            over = dict(over)
-            groups = over.pop("groups", None) or c["main"]["groups"]
+            groups = over.get("groups") or c["main"]["groups"]
+            over = {k: v for k, v in over.items() if k not in VARIANT_PLAN_KEYS}
             unknown = [g for g in groups if g not in c["main"]["groups"]]
             if unknown:
                 raise ValueError(f"variants.{vname}.groups: {', '.join(unknown)} not in main.groups "
@@ -307,7 +308,8 @@ class Plan:
                 errors += unknown_keys(c[section]["run"], keys, f"{section}.run")
         errors += unknown_keys(c.get("crushing", {}), keys["crushing"], "crushing")
         for vname, over in (c.get("variants") or {}).items():
-            errors += unknown_keys({k: v for k, v in over.items() if k != "groups"}, keys, f"variants.{vname}")
+            errors += unknown_keys({k: v for k, v in over.items() if k not in VARIANT_PLAN_KEYS}, keys,
+                                   f"variants.{vname}")
         if errors:
             return errors
         for name, cfg in list(self.states.items()) + [(e["name"], e["config"]) for e in self.simulations()]:
