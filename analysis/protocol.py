@@ -57,6 +57,8 @@ def measures(s: dict) -> dict[str, tuple[float | None, str]]:
         "wall_time_min": (None if s.get("wall_time_s") is None else s["wall_time_s"] / 60.0, "min"),
         "start_max_ratio": ((s.get("start") or {}).get("max_ratio_in_window"), "-"),
         "damping_work_fraction": ((s.get("engine_balances") or {}).get("damping_work_fraction"), "-"),
+        # does the servo hold the axial stress (the claims' run check of the same name)?
+        "servo_mean_abs_deviation": ((s.get("servo") or {}).get("mean_abs_deviation"), "-"),
     }
     if not s.get("unbreakable"):
         for row in c.get("crushed_fraction_by", []):
@@ -121,15 +123,17 @@ def table(summaries: list[dict]) -> list[dict]:
 
 def run_curves(s: dict) -> tuple[np.ndarray, dict[str, tuple[np.ndarray, str]]]:
     """One summary's curves against the shear displacement u [mm]: τ/σ, Δh [mm] and, for a
-    breakable run, the crushed fraction of the originals."""
+    breakable run, the crushed fraction of the originals and the particle count per original."""
     c = s["curves"]
     u = 1e3 * np.asarray(c["shear_displacement_m"], dtype=float)
     out = {"stress_ratio": (metrics.stress_ratio(np.asarray(c["shear_stress_Pa"], dtype=float),
                                                  s["axial_stress_Pa"]), "-"),
            "height_change_mm": (1e3 * np.asarray(c["height_change_m"], dtype=float), "mm")}
     if not s.get("unbreakable"):
-        out["crushed_fraction"] = (np.asarray(c["crushed_originals"], dtype=float)
-                                   / s["particles"]["original_count"], "-")
+        n0 = s["particles"]["original_count"]
+        out["crushed_fraction"] = (np.asarray(c["crushed_originals"], dtype=float) / n0, "-")
+        # every crush turns one particle into four: the cascade's size where fragments crush too
+        out["particles_per_original"] = (1.0 + 3.0 * np.asarray(c["crush_events_total"], dtype=float) / n0, "-")
     return u, out
 
 

@@ -24,6 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 COLUMNS = (("stress_ratio", "τ/σ [-]"), ("height_change_mm", "Δh [mm]"),
            ("crushed_fraction", "originals crushed [%]"))
+CASCADE_COLUMN = ("particles_per_original", "particles / originals [-]")
 SCALE = {"crushed_fraction": 100.0}
 COLOURS = ("#000000", "#d62728")
 
@@ -33,14 +34,29 @@ def colours(n: int) -> list:
     return list(COLOURS) if n == 2 else [plt.cm.viridis(k / (n - 1)) for k in range(n)]
 
 
+def fragments_crush(table: dict) -> bool:
+    """Whether fragments crush in some cell of a curve table (a cascade, d_lim below the
+    children's size): the particle count per original then exceeds 1 + 3 x the crushed
+    fraction by more than the tables' 6-digit rounding (1e-4, below one crush in 10,000
+    originals)."""
+    for (group, sigma, measure), c in table.items():
+        if measure == CASCADE_COLUMN[0]:
+            crushed = table.get((group, sigma, "crushed_fraction"))
+            if crushed is not None and (c["mean"] - 1.0 - 3.0 * crushed["mean"]).max() > 1e-4:
+                return True
+    return False
+
+
 def plot(tables: list[dict], names: list[str], out: Path) -> list[Path]:
     cells = sorted(set.intersection(*({k[:2] for k in t} for t in tables)),
                    key=lambda c: (c[0] == protocol.GROUP_UNBREAKABLE, c))
     if not cells:
         raise ValueError("the curve tables share no group and axial stress")
-    fig, axes = plt.subplots(len(cells), len(COLUMNS), figsize=(11, 3.0 * len(cells)), squeeze=False)
+    columns = COLUMNS + ((CASCADE_COLUMN,) if any(fragments_crush(t) for t in tables) else ())
+    fig, axes = plt.subplots(len(cells), len(columns), figsize=(3.7 * len(columns), 3.0 * len(cells)),
+                             squeeze=False)
     for row, (group, sigma) in enumerate(cells):
-        for col, (measure, label) in enumerate(COLUMNS):
+        for col, (measure, label) in enumerate(columns):
             ax = axes[row][col]
             ax.set_xlabel("shear displacement [mm]")
             ax.set_ylabel(label)

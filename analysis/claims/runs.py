@@ -90,11 +90,13 @@ def run_gates(r: RunData, cfg: dict) -> list[str]:
     inum = (s.get("inertial_number") or {}).get("median")
     lim = c.get("inertial_number_max")
     if lim is not None and inum is not None and inum > lim:
-        out.append(f"inertial number: median {inum:.2g} (> {lim:.0e}, docs/spec.md §2.4)")
+        out.append(f"inertial number: median {inum:.3g} (> {lim:.3g}, config/claims.yaml run_checks)")
+    # Only where damping's share measures the drag on the shearing: in a breakable run it also
+    # takes the energy the crushes and the growth release (config/claims.yaml).
     dw = (s.get("engine_balances") or {}).get("damping_work_fraction")
-    lim = c.get("damping_work_fraction_max")
-    if lim is not None and dw is not None and dw > lim:
-        out.append(f"damping: {dw:.1%} of the wall work (> {lim:.0%})")
+    lim = c.get("unbreakable_damping_work_fraction_max")
+    if lim is not None and dw is not None and not r.breakable and dw > lim:
+        out.append(f"damping: {dw:.1%} of the wall work (> {lim:.1%})")
     cr = s.get("crushing") or {}
     lim = c.get("first_step_crushed_fraction_max")
     if lim is not None and r.breakable and r.originals and cr.get("first_step_events"):

@@ -458,7 +458,6 @@ def _gate(runs, group, sigma, **over):
 @pytest.mark.parametrize("over,why", [
     ({"inertial_number": {"median": 1e-2}}, "inertial number"),
     ({"servo": {"mean_abs_deviation": 0.505}}, "servo"),
-    ({"engine_balances": {"damping_work_fraction": 0.12}}, "damping"),
     ({"servo": None}, "missing record: servo"),
 ])
 def test_a_gated_run_cannot_pass(over, why):
@@ -473,6 +472,22 @@ def test_a_gated_run_cannot_pass(over, why):
     assert v["C1"]["verdict"] == "not evaluable"        # C1 reads every breakable run
     md = claims.render_md(rep, "synthetic", "abc")
     assert "not evaluable: run checks" in md and "Run checks:" in md
+
+
+def test_the_damping_share_gates_unbreakable_runs_only():
+    lim = CFG["run_checks"]["unbreakable_damping_work_fraction_max"]
+    runs = world()
+    _gate(runs, "unbreakable", 250.0, engine_balances={"damping_work_fraction": 2 * lim})
+    _gate(runs, "q5.50", 250.0, engine_balances={"damping_work_fraction": 2 * lim})
+    rep = check(runs, CFG)
+    gated = rep["run_checks"]["gated"]
+    assert set(gated) == {r.name for r in each(runs, "unbreakable", 250.0)}    # not the breakable ones
+    assert all("damping" in w for w in gated.values())
+    v = {e["id"]: e for e in rep["claims"]}
+    assert v["C3"]["verdict"] == "pass"        # C3 reads only breakable runs at q0 > 4.5 MPa
+    runs = world()
+    _gate(runs, "unbreakable", 250.0, engine_balances={"damping_work_fraction": lim})  # at the bound
+    assert check(runs, CFG)["run_checks"]["gated"] == {}
 
 
 def test_first_step_crushes_gate_and_a_failure_stays_a_failure():

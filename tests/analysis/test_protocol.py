@@ -64,6 +64,13 @@ def test_growth_work_missing_volume_and_children_share_of_the_crushes():
     assert m["growth_work_fraction"][0] is None and m["child_crush_share"][0] is None
 
 
+def test_the_servo_deviation_is_a_measure_where_the_summary_has_it():
+    s = summary(1, 0.7, False)
+    assert protocol.measures(s)["servo_mean_abs_deviation"][0] is None
+    s["servo"] = {"mean_abs_deviation": 0.078}
+    assert protocol.measures(s)["servo_mean_abs_deviation"] == (0.078, "-")
+
+
 def _write(tmp_path, name, peaks):
     p = tmp_path / name
     p.write_text(protocol.to_csv(protocol.table([summary(k + 1, x) for k, x in enumerate(peaks)])))
@@ -136,11 +143,13 @@ def test_start_of_shear_overshoot_and_trailing_wall_share():
 
 
 def with_curves(s, u_end_mm, slope):
-    """A summary with straight-line curves: τ = slope·u·σ, Δh = u/10, originals crushed = 10 per mm."""
+    """A summary with straight-line curves: τ = slope·u·σ, Δh = u/10, originals crushed = 10 per mm,
+    crush events of every generation 20 per mm (a cascade: the children crush as often)."""
     u = np.linspace(0.0, u_end_mm, 41) * 1e-3
     s = dict(s, axial_stress_Pa=250e3, particles={"original_count": 1000})
     s["curves"] = {"shear_displacement_m": u.tolist(), "shear_stress_Pa": (slope * u * 1e3 * 250e3).tolist(),
-                   "height_change_m": (u / 10).tolist(), "crushed_originals": (10 * u * 1e3).tolist()}
+                   "height_change_m": (u / 10).tolist(), "crushed_originals": (10 * u * 1e3).tolist(),
+                   "crush_events_total": (20 * u * 1e3).tolist()}
     return s
 
 
@@ -155,6 +164,7 @@ def test_curves_are_seed_means_with_standard_errors_up_to_the_shortest_run():
     assert end["n"] == 2 and end["mean"] == pytest.approx(0.2 * 1.5)
     assert end["se"] == pytest.approx(np.std([0.15, 0.45], ddof=1) / math.sqrt(2))
     assert q[("crushed_fraction", grid[-1])]["mean"] == pytest.approx(0.015)
+    assert q[("particles_per_original", grid[-1])]["mean"] == pytest.approx(1 + 3 * 30 / 1000)  # 30 events by 1.5 mm
     assert q[("height_change_mm", grid[-1])]["mean"] == pytest.approx(0.15)
     # one seed: a mean and no standard error; an unbreakable cell has no crushed fraction
     u = [r for r in rows if r["group"] == "unbreakable"]

@@ -102,11 +102,14 @@ def test_overlays(overlay):
     assert plan.root == f"results/{overlay}"
     # every figure and the claims need the full matrix
     assert len([e for e in plan.runs if e["kind"] == "main"]) == 24
-    # the physics stays: contact law, density, porosity, particle size as in the paper profile
+    # the physics stays: contact law, density, porosity, particle size as in the paper profile,
+    # but for the stiffness scale, a declared departure with its ensemble test (docs/protocol.md)
     for a, b in zip(base.simulations(), plan.simulations()):
         if a["kind"] == "main":
-            for k in ("contact", "dynamics"):
-                assert a["config"].get(k) == b["config"].get(k)
+            contact = dict(b["config"].get("contact") or {})
+            assert contact.pop("stiffness_scale", 1.0) == 1.0
+            assert (a["config"].get("contact") or {}) == contact
+            assert a["config"].get("dynamics") == b["config"].get("dynamics")
             assert a["config"]["specimen"] == b["config"]["specimen"]
 
 
@@ -202,6 +205,39 @@ def test_a_variant_may_shear_a_subset_of_the_main_groups():
     assert plan.engine_key_errors(keys) == []
     cfg["variants"]["g1"]["groups"] = ["q3.00"]
     with pytest.raises(ValueError, match=r"variants\.g1\.groups: q3\.00 not in main\.groups"):
+        Plan(cfg)
+
+
+def test_the_inertial_number_reference_holds_the_inertial_number_across_stresses():
+    cfg = copy.deepcopy(load("default"))
+    cfg["main"]["run"].setdefault("shear", {})["velocity_mm_s"] = 200.0
+    cfg["main"]["inertial_number_reference_kPa"] = 250
+    cfg["rate"] = {"enabled": True, "groups": ["unbreakable"], "axial_stress_kPa": 150, "factors": [0.5, 1.0]}
+    plan = Plan(cfg)
+    v = {(e["kind"], e["sigma_kPa"], e["velocity_factor"]): e["config"]["shear"]["velocity_mm_s"]
+         for e in plan.runs if e["kind"] in ("main", "rate")}
+    assert v[("main", 250, 1.0)] == 200.0
+    assert v[("main", 150, 1.0)] == 154.9 and v[("main", 300, 1.0)] == 219.1   # 200·√(σ/250), 0.1 mm/s
+    for sigma in cfg["main"]["axial_stresses_kPa"]:       # v/√σ, i.e. I at equal h, d and ρ
+        assert v[("main", sigma, 1.0)] / sigma ** 0.5 == pytest.approx(200.0 / 250 ** 0.5, rel=1e-3)
+    assert v[("rate", 150, 0.5)] == pytest.approx(0.5 * 154.9)                  # a rate factor on top
+    assert all(e["shear_velocity_mm_s"] == e["config"]["shear"]["velocity_mm_s"] for e in plan.runs
+               if e["kind"] == "main")
+    del cfg["main"]["inertial_number_reference_kPa"]
+    assert {e["config"]["shear"]["velocity_mm_s"] for e in Plan(cfg).runs if e["kind"] == "main"} == {200.0}
+
+
+def test_a_variant_may_shear_a_subset_of_the_main_seeds():
+    cfg = copy.deepcopy(load("study_scatter"))
+    cfg["variants"] = {"c1": {"groups": ["q5.50"], "seeds": [4, 2], "crushing": {"d_lim_mm": 1.0}}}
+    plan = Plan(cfg)
+    var = [e for e in plan.runs if e.get("variant") == "c1"]
+    assert [(e["group"], e["seed"]) for e in var] == [("q5.50", 2), ("q5.50", 4)]   # main's order
+    assert all(e["state"] == f"s250_seed{e['seed']}" for e in var)                  # main's specimens
+    assert all("seeds" not in e["config"] for e in var)
+    assert len(plan.variant_summaries("c1")) == 2
+    cfg["variants"]["c1"]["seeds"] = [2, 6]
+    with pytest.raises(ValueError, match=r"variants\.c1\.seeds: 6 not in main\.seeds"):
         Plan(cfg)
 
 

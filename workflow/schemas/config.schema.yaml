@@ -82,6 +82,13 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {type: integer, minimum: 0}
+      inertial_number_reference_kPa:
+        description: >-
+          hold the inertial number I = (v/h)·d·√(ρ/σ) of the main matrix: run.shear.velocity_mm_s
+          is the velocity at this axial stress, and a run at σ shears at that velocity × √(σ /
+          this stress) (docs/protocol.md, "The default profile"); absent: one velocity for all
+        type: number
+        exclusiveMinimum: 0
       run: {$ref: "#/definitions/engine_run"}
   crushing:
     description: crushing keys shared by the breakable groups (docs/pipeline.md); q0_MPa comes from the group name
@@ -180,7 +187,7 @@ properties:
     propertyNames: {pattern: "^[a-z][a-z0-9]*$"}
     additionalProperties:
       type: object
-      propertyNames: {enum: [shear, crushing, output, groups]}
+      propertyNames: {enum: [shear, crushing, output, groups, seeds]}
       properties:
         groups:
           description: the main groups this variant shears (default all of main.groups)
@@ -188,6 +195,12 @@ properties:
           minItems: 1
           uniqueItems: true
           items: {type: string}
+        seeds:
+          description: the main seeds whose specimens this variant shears (default all of main.seeds)
+          type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: integer}
   compare:
     description: >-
       pairs [A, B] of protocol tables for the ensemble test, B against A; a table is a variant's

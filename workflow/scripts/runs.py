@@ -30,7 +30,7 @@ import json
 import re
 
 GROUP_RE = re.compile(r"^(unbreakable|q([0-9]+\.[0-9]{2}))$")
-VARIANT_PLAN_KEYS = ("groups",)   # keys of a variant that shape the plan, not the engine config
+VARIANT_PLAN_KEYS = ("groups", "seeds")   # keys of a variant that shape the plan, not the engine config
 
 
 def deep_merge(base: dict, over: dict) -> dict:
@@ -83,6 +83,13 @@ def fmt_factor(f: float) -> str:
     return f"{f:g}"
 
 
+def velocity_at_equal_inertial_number(v_ref: float, sigma_ref: float, sigma: float) -> float:
+    """Shear velocity [mm/s] at axial stress sigma with the inertial number
+    I = (v/h)·d·√(ρ/σ) of v_ref at sigma_ref (both kPa): v ∝ √σ, rounded to 0.1 mm/s so that
+    the run configs carry a plain number."""
+    return round(v_ref * (sigma / sigma_ref) ** 0.5, 1)
+
+
 def _stress(s) -> str:
     return f"{s:g}"
 
@@ -111,7 +118,13 @@ class Plan:
     # -- configs ----------------------------------------------------------------------
     def _base(self, section: str, sigma, seed: int, description: str) -> dict:
         cfg = {"description": description, "seed": int(seed), "axial_stress_kPa": sigma}
-        return deep_merge(cfg, self.config[section].get("run", {}))
+        cfg = deep_merge(cfg, self.config[section].get("run", {}))
+        ref = self.config[section].get("inertial_number_reference_kPa")
+        if ref is not None:
+            shear = cfg.setdefault("shear", {})
+            shear["velocity_mm_s"] = velocity_at_equal_inertial_number(
+                float(shear.get("velocity_mm_s", 50.0)), float(ref), float(sigma))
+        return cfg
 
     def _crushing(self, group: str, scaling: bool | None = None) -> dict | None:
         q0 = group_q0(group)
@@ -235,12 +248,17 @@ class Plan:
         variant_runs: dict[tuple, str] = {}
         for vname, over in (c.get("variants") or {}).items():
             groups = over.get("groups") or c["main"]["groups"]
+            vseeds = [int(n) for n in over.get("seeds") or seeds]
             over = {k: v for k, v in over.items() if k not in VARIANT_PLAN_KEYS}
             unknown = [g for g in groups if g not in c["main"]["groups"]]
             if unknown:
                 raise ValueError(f"variants.{vname}.groups: {', '.join(unknown)} not in main.groups "
                                  f"({', '.join(c['main']['groups'])}): a variant shears the main specimens")
-            for n in seeds:
+            unknown = [str(n) for n in vseeds if n not in seeds]
+            if unknown:
+                raise ValueError(f"variants.{vname}.seeds: {', '.join(unknown)} not in main.seeds "
+                                 f"({', '.join(map(str, seeds))}): a variant shears the main specimens")
+            for n in [n for n in seeds if n in vseeds]:
                 for sigma in c["main"]["axial_stresses_kPa"]:
                     for group in [g for g in c["main"]["groups"] if g in groups]:
                         e = self._variant_entry(vname, over, group, sigma, n)
