@@ -45,8 +45,52 @@ variants:
     crushing: {growth_ms: 1.5, growth_pause_stress_ratio: 2}
   p2g45:
     crushing: {growth_ms: 4.5, growth_pause_stress_ratio: 2}
+# The convergence again with local damping 0.1, the candidate protocol of docs/protocol.md
+# section 5 (alpha = 0.7 slowed the neighbours' relaxation that the growth
+# bound rests on); and the literal d_lim = 1 mm cascade at each duration, seed 1's q0 = 3.0 MPa
+# specimen to 4 mm (issue 16 step 3: the particle count against the displacement).
+  a01g15:
+    groups: [q5.50]
+    shear: {local_damping: 0.1}
+    crushing: {growth_ms: 1.5}
+  a01g45:
+    shear: {local_damping: 0.1}
+    crushing: {growth_ms: 4.5}
+  a01g135:
+    shear: {local_damping: 0.1}
+    crushing: {growth_ms: 13.5}
+# At q0 = 3.0 MPa the servo does not hold the axial stress at alpha = 0.1 (docs/protocol.md,
+# "Growth"): the damping between 0.1 and 0.7 at which it does.
+  a03g45:
+    groups: [q3.00]
+    shear: {local_damping: 0.3}
+    crushing: {growth_ms: 4.5}
+  a05g45:
+    groups: [q3.00]
+    shear: {local_damping: 0.5}
+    crushing: {growth_ms: 4.5}
+  c15:
+    groups: [q3.00]
+    seeds: [1]
+    shear: {local_damping: 0.1, displacement_mm: 4.0}
+    crushing: {growth_ms: 1.5, d_lim_mm: 1.0}
+    output: {snapshots_mm: [0, 2.0, 4.0]}
+  c45:
+    groups: [q3.00]
+    seeds: [1]
+    shear: {local_damping: 0.1, displacement_mm: 4.0}
+    crushing: {growth_ms: 4.5, d_lim_mm: 1.0}
+    output: {snapshots_mm: [0, 2.0, 4.0]}
+  c135:
+    groups: [q3.00]
+    seeds: [1]
+    shear: {local_damping: 0.1, displacement_mm: 4.0}
+    crushing: {growth_ms: 13.5, d_lim_mm: 1.0}
+    output: {snapshots_mm: [0, 2.0, 4.0]}
 compare: [[ensemble, g05], [ensemble, g45], [ensemble, g135], [g45, g135], [p2g15, p2g05], [p2g15, p2g45],
-          [ensemble, p2g15], [g45, p2g15]]
+          [ensemble, p2g15], [g45, p2g15], [a01g15, a01g45], [a01g45, a01g135]]
 series:
   growth: {g05: growth 0.5 ms, ensemble: growth 1.5 ms, g45: growth 4.5 ms, g135: growth 13.5 ms}
   pause2: {p2g05: growth 0.5 ms pause 2, p2g15: growth 1.5 ms pause 2, p2g45: growth 4.5 ms pause 2}
+  a01growth: {a01g15: growth 1.5 ms, a01g45: growth 4.5 ms, a01g135: growth 13.5 ms}
+  cascade: {c15: growth 1.5 ms, c45: growth 4.5 ms, c135: growth 13.5 ms}

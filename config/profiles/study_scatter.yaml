@@ -54,12 +54,43 @@ variants:
     shear: {velocity_mm_s: 100}
     crushing: {growth_ms: 4.5}
 
-# The rate effect's suspect, local damping (docs/protocol.md, "Rate"): the candidate at 200
-# and 400 mm/s with alpha = 0.1 instead of 0.7.
+# The rate effect's suspect, local damping (docs/protocol.md, "Rate"): the unbreakable runs at
+# 200 and 400 mm/s with alpha = 0.1 instead of 0.7 (a01, v400a01), and the breakable ones with
+# the candidate growth of 4.5 ms (a01b, v400a01b).
   a01:
+    groups: [unbreakable]
+    shear: {local_damping: 0.1}
+  v400a01:
+    groups: [unbreakable]
+    shear: {velocity_mm_s: 400, local_damping: 0.1}
+  a01b:
+    groups: [q5.50]
     shear: {local_damping: 0.1}
     crushing: {growth_ms: 4.5}
-  v400a01:
+  v400a01b:
+    groups: [q5.50]
     shear: {velocity_mm_s: 400, local_damping: 0.1}
     crushing: {growth_ms: 4.5}
-compare: [[start0, start05], [ensemble, v400], [ensemble, g45], [g45, v100], [g45, a01], [a01, v400a01]]
+# The rate test one halving further, since 400 against 200 mm/s moves the breakable crushing
+# (docs/protocol.md, "Rate"): 100 mm/s against 200 with alpha = 0.1, the breakable group (the
+# unbreakable one passed the doubling to 400 mm/s).
+  v100a01b:
+    groups: [q5.50]
+    shear: {velocity_mm_s: 100, local_damping: 0.1}
+    crushing: {growth_ms: 4.5}
+# The damping that holds q0 = 3.0 MPa (alpha = 0.3, docs/protocol.md "Growth at alpha = 0.1"):
+# its drag on the unbreakable specimen and its crushing at q0 = 5.5 MPa, against alpha = 0.1.
+  a03:
+    groups: [unbreakable]
+    shear: {local_damping: 0.3}
+  a03b:
+    groups: [q5.50]
+    shear: {local_damping: 0.3}
+    crushing: {growth_ms: 4.5}
+# The breakable side of the stiffness test at alpha = 0.1 (docs/protocol.md, "Stiffness"):
+# growth 1.5 ms, whose force rate kn * dr/dt study_stiffness's a01b matches at x 1 with 15 ms.
+  a01b15:
+    groups: [q5.50]
+    shear: {local_damping: 0.1}
+compare: [[start0, start05], [ensemble, v400], [ensemble, g45], [g45, v100], [g45, a01], [a01, v400a01],
+          [a01b, v400a01b], [a01b15, a01b], [v100a01b, a01b], [a01, a03], [a01b, a03b]]

@@ -28,7 +28,7 @@ scaling: {enabled: false}
 seeds: {enabled: false}
 vtk: {enabled: false}
 compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_growth/g45, g450],
-          [study_scatter/a01, a01]]
+          [study_scatter/a01, a01], [study_scatter/a01b15, a01b]]
 
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
@@ -59,4 +59,11 @@ variants:
 # of study_scatter's variant a01 (why: docs/protocol.md, "Rate").
   a01:
     groups: [unbreakable]
+    shear: {local_damping: 0.1}
+# and the breakable specimens with local damping 0.1, the growth (15 ms, the main matrix's)
+# matched in kn * dr/dt to study_scatter's a01b15 (x 0.1, 1.5 ms); two seeds, since the
+# first differed from a01b15 by far more than the scatter (docs/protocol.md, "Stiffness").
+  a01b:
+    groups: [q5.50]
+    seeds: [2, 3]
     shear: {local_damping: 0.1}
