@@ -87,10 +87,18 @@ variants:
     groups: [q5.50]
     shear: {local_damping: 0.3}
     crushing: {growth_ms: 4.5}
+# and the rate test at alpha = 0.3: 400 against 200 mm/s unbreakable, 200 against 100 breakable
+  v400a03:
+    groups: [unbreakable]
+    shear: {velocity_mm_s: 400, local_damping: 0.3}
+  v100a03b:
+    groups: [q5.50]
+    shear: {velocity_mm_s: 100, local_damping: 0.3}
+    crushing: {growth_ms: 4.5}
 # The breakable side of the stiffness test at alpha = 0.1 (docs/protocol.md, "Stiffness"):
 # growth 1.5 ms, whose force rate kn * dr/dt study_stiffness's a01b matches at x 1 with 15 ms.
   a01b15:
     groups: [q5.50]
     shear: {local_damping: 0.1}
 compare: [[start0, start05], [ensemble, v400], [ensemble, g45], [g45, v100], [g45, a01], [a01, v400a01],
-          [a01b, v400a01b], [a01b15, a01b], [v100a01b, a01b], [a01, a03], [a01b, a03b]]
+          [a01b, v400a01b], [a01b15, a01b], [v100a01b, a01b], [a01, a03], [a01b, a03b], [a03, v400a03], [v100a03b, a03b]]

@@ -74,7 +74,7 @@ def test_overlay_dry_run(profile):
 
 
 @pytest.mark.parametrize("profile, shears, compares, study_compares", [
-    ("study_scatter", 95, 11, 0), ("study_start", 6, 1, 0), ("study_stiffness", 23, 2, 4),
+    ("study_scatter", 105, 13, 0), ("study_start", 6, 1, 0), ("study_stiffness", 23, 2, 4),
     ("study_growth", 66, 10, 0)])
 def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     """A protocol study plans its prepares, shears, tables and comparisons (a comparison with
