@@ -82,22 +82,15 @@ run_checks:
   # 5 %, five times the servo's aim of 1 % (docs/shear.md).
   servo_mean_abs_deviation_max: 0.05
   # Quasi-static: median inertial number over the shear at most the largest at which the
-  # ensemble rate test has passed for both groups (docs/protocol.md, "Rate"): 1.83e-3 (sd
-  # 0.003e-3, n = 5), the unbreakable specimen's at 200 mm/s and 250 kPa (study_scatter a01;
-  # 200 against 100 mm/s passes for q0 = 5.5 MPa, 400 against 200 for the unbreakable
-  # specimen), rounded up to two digits (+4 %, which µ(I) turns into ~0.01 % of τ/σ; the
-  # specimen height varies I by a few tenths of a per cent between stresses). Breakable runs at
-  # the same velocity have a lower I (fragments lower the mean diameter). docs/spec.md §2.4's
-  # a-priori bound was 1e-3.
+  # ensemble rate test has passed for both groups, rounded up to two digits (the evidence and
+  # why the rounding is harmless: docs/claims.md, "Run gating").
   inertial_number_max: 1.9e-3
   # Local damping's share of the walls' work (analysis/metrics.py damping_work_fraction) in an
   # unbreakable run, where it is a drag on the shearing: at most the share at the fastest rate
   # that passed the ensemble rate test plus two of that ensemble's standard deviations, so that
-  # a run within its scatter passes: 6.1 + 2 × 0.4 % ≈ 7 % (study_scatter v400a01, α 0.1,
-  # 400 mm/s, n = 5); at α = 0.7 the test failed from shares of 12 %. In a breakable
-  # run damping also takes the energy that the crushes and the growth release (q0 = 5.5 MPa:
-  # 7.9 % at 200 mm/s with the growth's work 28 % of the walls'), so it is not gated there;
-  # the breakable group's own rate test stands in (docs/protocol.md, "Rate").
+  # a run within its scatter passes. Breakable runs are not gated on it: there damping also
+  # takes the energy the crushes and the growth release, and the breakable group's own rate
+  # test stands in (the numbers: docs/claims.md, "Run gating").
   unbreakable_damping_work_fraction_max: 0.07
   # Originals crushed at the first step of shear (already above their strength before
   # shearing) at most the onset fraction: more, and the collective onset is decided by the

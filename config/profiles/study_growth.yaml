@@ -45,10 +45,9 @@ variants:
     crushing: {growth_ms: 1.5, growth_pause_stress_ratio: 2}
   p2g45:
     crushing: {growth_ms: 4.5, growth_pause_stress_ratio: 2}
-# The convergence again with local damping 0.1, the candidate protocol of docs/protocol.md
-# section 5 (alpha = 0.7 slowed the neighbours' relaxation that the growth
-# bound rests on); and the literal d_lim = 1 mm cascade at each duration, seed 1's q0 = 3.0 MPa
-# specimen to 4 mm (issue 16 step 3: the particle count against the displacement).
+# The convergence again with local damping 0.1 (docs/protocol.md, "Growth at alpha = 0.1");
+# and the literal d_lim = 1 mm cascade at each duration, seed 1's q0 = 3.0 MPa specimen to
+# 4 mm (issue 16 step 3: the particle count against the displacement).
   a01g15:
     groups: [q5.50]
     shear: {local_damping: 0.1}
@@ -59,8 +58,7 @@ variants:
   a01g135:
     shear: {local_damping: 0.1}
     crushing: {growth_ms: 13.5}
-# At q0 = 3.0 MPa the servo does not hold the axial stress at alpha = 0.1 (docs/protocol.md,
-# "Growth"): the damping between 0.1 and 0.7 at which it does.
+# q0 = 3.0 MPa at alpha = 0.3 and 0.5 (why: docs/protocol.md, "Growth at alpha = 0.1").
   a03g45:
     groups: [q3.00]
     shear: {local_damping: 0.3}

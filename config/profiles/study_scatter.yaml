@@ -71,15 +71,14 @@ variants:
     groups: [q5.50]
     shear: {velocity_mm_s: 400, local_damping: 0.1}
     crushing: {growth_ms: 4.5}
-# The rate test one halving further, since 400 against 200 mm/s moves the breakable crushing
-# (docs/protocol.md, "Rate"): 100 mm/s against 200 with alpha = 0.1, the breakable group (the
-# unbreakable one passed the doubling to 400 mm/s).
+# The rate test one halving further for the breakable group (why: docs/protocol.md, "Rate"):
+# 100 mm/s against 200 with alpha = 0.1.
   v100a01b:
     groups: [q5.50]
     shear: {velocity_mm_s: 100, local_damping: 0.1}
     crushing: {growth_ms: 4.5}
-# The damping that holds q0 = 3.0 MPa (alpha = 0.3, docs/protocol.md "Growth at alpha = 0.1"):
-# its drag on the unbreakable specimen and its crushing at q0 = 5.5 MPa, against alpha = 0.1.
+# alpha = 0.3 (why: docs/protocol.md, "Growth at alpha = 0.1"): the unbreakable specimen and
+# q0 = 5.5 MPa against alpha = 0.1.
   a03:
     groups: [unbreakable]
     shear: {local_damping: 0.3}

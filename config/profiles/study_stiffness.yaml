@@ -61,8 +61,8 @@ variants:
     groups: [unbreakable]
     shear: {local_damping: 0.1}
 # and the breakable specimens with local damping 0.1, the growth (15 ms, the main matrix's)
-# matched in kn * dr/dt to study_scatter's a01b15 (x 0.1, 1.5 ms); two seeds, since the
-# first differed from a01b15 by far more than the scatter (docs/protocol.md, "Stiffness").
+# matched in kn * dr/dt to study_scatter's a01b15 (x 0.1, 1.5 ms); seeds 2 and 3 (why two:
+# docs/protocol.md, "Stiffness").
   a01b:
     groups: [q5.50]
     seeds: [2, 3]
