@@ -158,6 +158,9 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "weibull_modulus": _f(crushing.get("weibull_modulus", 3.3)),
         "shear_velocity_mm_s": _f(r.config.get("shear", {}).get("velocity_mm_s")),
         "shear_ramp_mm": _f(r.config.get("shear", {}).get("ramp_mm", 0.0)),
+        # PFC local damping while shearing as the run's config gives it (None where the config
+        # leaves it to the engine's default): the claims' damping gate is measured per alpha.
+        "local_damping": _f(r.config.get("shear", {}).get("local_damping")),
         # The protocol the claims page states: stiffness scale (1 where the engine has no such
         # key) and the children's growth duration, crushing.growth_ms (None in results of
         # before 2026-12-18, whose configs gave a step count).

@@ -86,12 +86,14 @@ run_checks:
   # why the rounding is harmless: docs/claims.md, "Run gating").
   inertial_number_max: 1.9e-3
   # Local damping's share of the walls' work (analysis/metrics.py damping_work_fraction) in an
-  # unbreakable run, where it is a drag on the shearing: at most the share at the fastest rate
-  # that passed the ensemble rate test plus two of that ensemble's standard deviations, so that
-  # a run within its scatter passes. Breakable runs are not gated on it: there damping also
-  # takes the energy the crushes and the growth release, and the breakable group's own rate
-  # test stands in (the numbers: docs/claims.md, "Run gating").
-  unbreakable_damping_work_fraction_max: 0.07
+  # unbreakable run, where it is a drag on the shearing, per local damping alpha of the shear:
+  # at most the share at the fastest rate that passed the ensemble rate test at that alpha plus
+  # two of that ensemble's standard deviations, so that a run within its scatter passes. The
+  # share that is harmless depends on alpha, so an unbreakable run at an alpha not listed is
+  # gated. Breakable runs are not gated on it: there damping also takes the energy the crushes
+  # and the growth release, and the breakable group's own rate test stands in (the numbers:
+  # docs/claims.md, "Run gating").
+  unbreakable_damping_work_fraction_max_by_local_damping: {0.1: 0.07, 0.3: 0.12}
   # Originals crushed at the first step of shear (already above their strength before
   # shearing) at most the onset fraction: more, and the collective onset is decided by the
   # consolidation, not by the shear.

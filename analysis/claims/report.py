@@ -70,12 +70,14 @@ def rate_evidence(manifest: dict, where: str) -> tuple[list[dict], list[str]]:
     return [{"group": c["group"], "sigma_kPa": c["sigma_kPa"], **c["verdict"]} for c in cells], []
 
 
-def rate_line(cells: list[dict]) -> str:
-    """The claims page's sentence on rate independence (docs/spec.md §2.4)."""
+def rate_line(cells: list[dict], evidence: str | None = None) -> str:
+    """The claims page's sentence on rate independence (docs/spec.md §2.4); `evidence` is where
+    the rate test of a profile without rate runs is (the profile's rate.evidence)."""
     head = ("**Rate independence** (docs/spec.md §2.4; analysis/rate.py: the ensemble test of 0.5× against 1× "
             "the shear velocity): ")
     if not cells:
-        return head + "no rate runs in this profile."
+        return head + "no rate runs in this profile" + (f"; its protocol's rate test: {evidence}." if evidence
+                                                         else ", and it names no rate test of its protocol.")
     return head + "; ".join(f"{c['group']} at {c['sigma_kPa']:g} kPa **{c['verdict']}** ({c['seeds'][0]}/"
                             f"{c['seeds'][1]} seeds)" for c in cells) + "."
 
@@ -110,7 +112,7 @@ def render_md(report: dict, profile: str, commit: str) -> str:
     L = [f"# Claims of the paper, checked on profile `{profile}`", "",
          f"Commit `{commit}`. **Protocol:** shear velocity {_rng(pr.get('shear_velocity_mm_s'))} mm/s, inertial "
          f"number (median) {_rng(pr.get('inertial_number_median'), '{:.2g}')}, stiffness scale "
-         f"{_rng(pr.get('stiffness_scale'))}, growth {growth}; seeds {', '.join(map(str, report.get('seeds', []))) or '–'}.",
+         f"{_rng(pr.get('stiffness_scale'))}, local damping {_rng(pr.get('local_damping'))}, growth {growth}; seeds {', '.join(map(str, report.get('seeds', []))) or '–'}.",
          "",
          "Verdicts: " + ", ".join(f"{n} {v}" for v, n in report["counts"].items()) + ". A part passes when the "
          f"ensemble mean holds with a margin of t·SE (one-sided α = {ens.get('alpha')}, scatter measured over the "
@@ -118,7 +120,7 @@ def render_md(report: dict, profile: str, commit: str) -> str:
          "with one seed nothing is measured and comparisons are inconclusive. Definitions: docs/claims.md; "
          "thresholds: config/claims.yaml.", ""]
     if "rate" in report:
-        L += [rate_line(report["rate"]), ""]
+        L += [rate_line(report["rate"], report.get("rate_evidence")), ""]
     if on.get("count"):
         L += [f"Crushing onset: the displacement at which {on['fraction']:.0%} of the originals ({on['count']} of "
               f"{on['originals']}) have crushed, first-step crushes left out; the weakest {on['fraction']:.0%} are "
@@ -203,6 +205,7 @@ def main(argv=None) -> int:
     report = check(runs, cfg)
     report["rate"], rate_problems = rate_evidence(manifest, str(a.manifest))
     report.update({"profile": manifest.get("profile"), "commit": manifest.get("commit"),
+                   "rate_evidence": manifest.get("rate_evidence"),
                    "problems": problems + rate_problems, "config": cfg})
     write_text_atomic(a.out_dir / "claims.json",
                       json.dumps(json_safe(report), indent=1, allow_nan=False, default=str) + "\n")

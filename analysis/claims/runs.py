@@ -92,11 +92,20 @@ def run_gates(r: RunData, cfg: dict) -> list[str]:
     if lim is not None and inum is not None and inum > lim:
         out.append(f"inertial number: median {inum:.3g} (> {lim:.3g}, config/claims.yaml run_checks)")
     # Only where damping's share measures the drag on the shearing: in a breakable run it also
-    # takes the energy the crushes and the growth release (config/claims.yaml).
+    # takes the energy the crushes and the growth release (config/claims.yaml). The bound is
+    # a measurement at one alpha: a run at an alpha without one cannot be judged by it.
     dw = (s.get("engine_balances") or {}).get("damping_work_fraction")
-    lim = c.get("unbreakable_damping_work_fraction_max")
-    if lim is not None and dw is not None and not r.breakable and dw > lim:
-        out.append(f"damping: {dw:.1%} of the wall work (> {lim:.1%})")
+    bounds = {float(a): float(v) for a, v in
+              (c.get("unbreakable_damping_work_fraction_max_by_local_damping") or {}).items()}
+    if bounds and dw is not None and not r.breakable:
+        alpha = s.get("local_damping")
+        lim = None if alpha is None else next((v for a, v in bounds.items() if abs(a - alpha) < 1e-9), None)
+        if lim is None:
+            measured = ", ".join(f"{a:g}" for a in sorted(bounds))
+            out.append(f"damping: no bound measured at local damping {'(not recorded)' if alpha is None else f'{alpha:g}'}"
+                       f" (measured at {measured})")
+        elif dw > lim:
+            out.append(f"damping: {dw:.1%} of the wall work at local damping {alpha:g} (> {lim:.1%})")
     cr = s.get("crushing") or {}
     lim = c.get("first_step_crushed_fraction_max")
     if lim is not None and r.breakable and r.originals and cr.get("first_step_events"):
@@ -136,8 +145,8 @@ def load_runs(manifest: dict, where: str) -> tuple[list[RunData], list[str]]:
 
 
 def protocol(runs: list[RunData]) -> dict:
-    """What the claims page header states: velocity, inertial number, stiffness scale and
-    growth duration of the profile's runs (ranges over the runs; stiffness scale 1 when the
+    """What the claims page header states: velocity, inertial number, stiffness scale, local
+    damping and growth duration of the profile's runs (ranges over the runs; stiffness scale 1 when the
     summaries do not carry it)."""
     def rng(xs):
         xs = [x for x in xs if x is not None]
@@ -146,6 +155,7 @@ def protocol(runs: list[RunData]) -> dict:
         "shear_velocity_mm_s": rng([r.s.get("shear_velocity_mm_s") for r in runs]),
         "inertial_number_median": rng([(r.s.get("inertial_number") or {}).get("median") for r in runs]),
         "stiffness_scale": rng([r.s.get("stiffness_scale", 1.0) for r in runs]),
+        "local_damping": rng([r.s.get("local_damping") for r in runs]),
         "growth_duration_s": rng([r.s.get("growth_duration_s") for r in runs if r.breakable]),
         "seeds": sorted({r.seed for r in runs}),
     }

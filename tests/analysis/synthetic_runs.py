@@ -91,7 +91,7 @@ def summary(group: str, sigma: float) -> dict:
                      "onset_displacement_m": on, "first_event_displacement_m": None if on is None else on / 4,
                      "first_step_events": 0, "crushed_fraction": F, "crushed_twice_fraction": twice},
         "servo": {"mean_abs_deviation": 0.004}, "inertial_number": {"mean": 4e-4, "median": 4e-4, "max": 8e-4},
-        "engine_balances": {"damping_work_fraction": 0.02}, "shear_velocity_mm_s": 50.0,
+        "engine_balances": {"damping_work_fraction": 0.02}, "shear_velocity_mm_s": 50.0, "local_damping": 0.3,
         "snapshots": [snap(0.0, 0.3, fn_mean), snap(0.1, (0.3 + a_end) / 2, fn_mean * strong * 1.2),
                       snap(0.2, a_end, fn_mean * strong)],
         "crush_spatial": {"events": events, "either": 0.6 if events else None,

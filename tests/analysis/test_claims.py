@@ -475,7 +475,7 @@ def test_a_gated_run_cannot_pass(over, why):
 
 
 def test_the_damping_share_gates_unbreakable_runs_only():
-    lim = CFG["run_checks"]["unbreakable_damping_work_fraction_max"]
+    lim = CFG["run_checks"]["unbreakable_damping_work_fraction_max_by_local_damping"][0.3]
     runs = world()
     _gate(runs, "unbreakable", 250.0, engine_balances={"damping_work_fraction": 2 * lim})
     _gate(runs, "q5.50", 250.0, engine_balances={"damping_work_fraction": 2 * lim})
@@ -488,6 +488,31 @@ def test_the_damping_share_gates_unbreakable_runs_only():
     runs = world()
     _gate(runs, "unbreakable", 250.0, engine_balances={"damping_work_fraction": lim})  # at the bound
     assert check(runs, CFG)["run_checks"]["gated"] == {}
+
+
+def test_the_damping_bound_is_the_one_measured_at_the_runs_alpha():
+    bounds = CFG["run_checks"]["unbreakable_damping_work_fraction_max_by_local_damping"]
+    share = (bounds[0.1] + bounds[0.3]) / 2        # harmless at alpha 0.3, a drag at 0.1
+    runs = world()
+    _gate(runs, "unbreakable", 250.0, engine_balances={"damping_work_fraction": share})
+    assert check(runs, CFG)["run_checks"]["gated"] == {}
+    _gate(runs, "unbreakable", 250.0, local_damping=0.1)
+    gated = check(runs, CFG)["run_checks"]["gated"]
+    assert set(gated) == {r.name for r in each(runs, "unbreakable", 250.0)}
+    assert all("local damping 0.1" in w for w in gated.values())
+    # an alpha without a measured bound (0.7: its rate test failed) and one not recorded are gated
+    for alpha, why in ((0.7, "no bound measured at local damping 0.7"), (None, "(not recorded)")):
+        runs = world()
+        _gate(runs, "unbreakable", 150.0, local_damping=alpha)
+        gated = check(runs, CFG)["run_checks"]["gated"]
+        assert set(gated) == {r.name for r in each(runs, "unbreakable", 150.0)}
+        assert all(why in w for w in gated.values())
+    # manifests carry the config as JSON, whose keys are strings
+    cfg = {**CFG, "run_checks": {**CFG["run_checks"], "unbreakable_damping_work_fraction_max_by_local_damping":
+                                 {str(a): v for a, v in bounds.items()}}}
+    runs = world()
+    _gate(runs, "unbreakable", 250.0, engine_balances={"damping_work_fraction": 2 * bounds[0.3]})
+    assert set(check(runs, cfg)["run_checks"]["gated"]) == {r.name for r in each(runs, "unbreakable", 250.0)}
 
 
 def test_first_step_crushes_gate_and_a_failure_stays_a_failure():
@@ -576,7 +601,7 @@ def test_cli_writes_one_row_per_claim_with_both_numbers(tmp_path):
     c3 = next(l for l in rows if l.startswith("| C3:"))
     assert "**fail**" in c3 and "> 90 % uncrushed" in c3 and "15.0%" not in c3 and "0/3" in c3
     assert "figures/fig09_size_classes.png" in c3
-    assert "Protocol:" in md and "stiffness scale 1" in md and "C3/C4 tension" in md
+    assert "Protocol:" in md and "stiffness scale 1" in md and "local damping 0.3," in md and "C3/C4 tension" in md
     assert not list((tmp_path / "out").glob(".*tmp*"))
 
 
@@ -619,3 +644,19 @@ def test_cli_states_the_rate_verdict_of_the_ensemble_test(tmp_path):
     (tmp_path / "b").mkdir()
     assert claims.main(["--manifest", str(_write_profile(tmp_path / "b", runs)), "--out-dir", str(tmp_path / "o2")]) == 0
     assert "no rate runs in this profile" in (tmp_path / "o2" / "claims.md").read_text()
+
+
+def test_a_profile_without_rate_runs_names_where_its_rate_test_is(tmp_path):
+    mp = _write_profile(tmp_path, world())
+    man = json.loads(mp.read_text())
+    man["rate_evidence"] = "docs/protocol.md, section 5 (study_scatter, five seeds a side)"
+    mp.write_text(json.dumps(man))
+    assert claims.main(["--manifest", str(mp), "--out-dir", str(tmp_path / "out")]) == 0
+    md = (tmp_path / "out" / "claims.md").read_text()
+    assert ("no rate runs in this profile; its protocol's rate test: docs/protocol.md, section 5 "
+            "(study_scatter, five seeds a side).") in md
+    # and a profile that names none says that too, instead of staying silent
+    man.pop("rate_evidence")
+    mp.write_text(json.dumps(man))
+    assert claims.main(["--manifest", str(mp), "--out-dir", str(tmp_path / "o2")]) == 0
+    assert "it names no rate test of its protocol" in (tmp_path / "o2" / "claims.md").read_text()

@@ -107,7 +107,8 @@ def test_overlays(overlay):
     for a, b in zip(base.simulations(), plan.simulations()):
         if a["kind"] == "main":
             contact = dict(b["config"].get("contact") or {})
-            assert contact.pop("stiffness_scale", 1.0) == 1.0
+            # the default profile's x 0.1 is declared and tested in docs/protocol.md, section 4
+            assert contact.pop("stiffness_scale", 1.0) == {"smoke": 1.0, "default": 0.1}[overlay]
             assert (a["config"].get("contact") or {}) == contact
             assert a["config"].get("dynamics") == b["config"].get("dynamics")
             assert a["config"]["specimen"] == b["config"]["specimen"]
@@ -150,7 +151,27 @@ def test_main_seeds_default_to_seed_and_a_second_seed_adds_a_matrix():
     smoke = Plan(two)
     assert smoke.main_seeds() == [1, 2]
     assert len([e for e in smoke.runs if e["kind"] == "ensemble"]) == 24
-    assert Plan(load("default")).main_seeds() == [1]
+    assert Plan(load("default")).main_seeds() == [1, 2, 3]
+
+
+def test_the_rate_test_shears_each_listed_seed_and_aliases_the_main_runs():
+    cfg = copy.deepcopy(load())
+    cfg["main"]["seeds"] = [1, 2, 3]
+    cfg["rate"] = {"enabled": True, "groups": ["unbreakable"], "axial_stress_kPa": 250,
+                   "factors": [0.5, 1.0], "seeds": [1, 3]}
+    plan = Plan(cfg)
+    rate = {e["name"]: e for e in plan.runs if e["kind"] == "rate"}
+    assert sorted(rate) == ["rate_unbreakable_s250_x0.5", "rate_unbreakable_s250_x0.5_seed3",
+                            "rate_unbreakable_s250_x1", "rate_unbreakable_s250_x1_seed3"]
+    # factor 1 is the main matrix's run of that seed; factor 0.5 its specimen at half the velocity
+    assert rate["rate_unbreakable_s250_x1"]["alias_of"] == "unbreakable_s250"
+    assert rate["rate_unbreakable_s250_x1_seed3"]["alias_of"] == "unbreakable_s250_seed3"
+    slow = rate["rate_unbreakable_s250_x0.5_seed3"]
+    assert slow["alias_of"] is None and slow["seed"] == 3 and slow["state"] == "s250_seed3"
+    assert slow["config"]["shear"]["velocity_mm_s"] == 0.5 * rate["rate_unbreakable_s250_x1_seed3"]["config"]["shear"]["velocity_mm_s"]
+    cfg["rate"]["seeds"] = [4]
+    with pytest.raises(ValueError, match="rate.seeds: 4 not in main.seeds"):
+        Plan(cfg)
 
 
 def test_variants_share_the_specimens_and_alias_the_identical_run():

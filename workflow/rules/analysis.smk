@@ -34,10 +34,12 @@ rule manifest:
         profile=config["profile"],
         runs=json.dumps(PLAN.manifest_runs(), sort_keys=True),
         description=config.get("description", ""),
+        rate_evidence=config.get("rate", {}).get("evidence", ""),
     log:
         f"{P}/logs/manifest.log",
     shell:
         "{params.py} {input.script} --profile {params.profile} --description {params.description:q}"
+        " --rate-evidence {params.rate_evidence:q}"
         " --runs-json {params.runs:q} --claims {input.claims} -o {output} > {log} 2>&1"
 
 

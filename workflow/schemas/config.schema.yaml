@@ -127,6 +127,19 @@ properties:
         uniqueItems: true
         items: {$ref: "#/definitions/group"}
       axial_stress_kPa: {$ref: "#/definitions/stress_kPa"}
+      evidence:
+        description: >-
+          where the rate test of this profile's protocol is, for a profile that runs none of its
+          own (shown on the claims page); free text, e.g. a docs section
+        type: string
+      seeds:
+        description: >-
+          the main seeds whose specimens the rate test shears at every factor (default: the main
+          seed); the test compares the seed ensembles, so it needs at least 2
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: integer, minimum: 0}
       factors:
         type: array
         minItems: 2

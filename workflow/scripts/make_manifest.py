@@ -60,6 +60,8 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--profile", required=True)
     ap.add_argument("--description", default="")
+    ap.add_argument("--rate-evidence", default="",
+                    help="where the protocol's rate test is, for a profile without rate runs (rate.evidence)")
     ap.add_argument("--runs-json", required=True)
     ap.add_argument("--claims", required=True, help="config/claims.yaml (thresholds)")
     ap.add_argument("-o", "--output", required=True)
@@ -81,6 +83,7 @@ def main(argv=None) -> int:
         "commit": commit,
         "dirty": bool(status) if status is not None else None,
         "description": a.description,
+        "rate_evidence": a.rate_evidence or None,
         "seeds": sorted({r["seed"] for r in runs}),
         "claims": claims,
         "runs": runs,

@@ -12,7 +12,7 @@ Names (docs/workflow.md):
   runs     {group}_s{sigma}                     kind main (the main seed)
            {group}_s{sigma}_seed{n}             kind ensemble (the main matrix of seed n of main.seeds)
            validation_s{sigma}                  kind validation
-           rate_{group}_s{sigma}_x{factor}      kind rate (factor 1 = the main run, if any)
+           rate_{group}_s{sigma}_x{factor}[_seed{n}]  kind rate (factor 1 = the main run, if any)
            scaling_{group}_s{sigma}_off         kind scaling (on = the main run, if any)
            seed{n}_{group}_s{sigma}             kind seed (main seed = the main run, if any)
            {variant}_{group}_s{sigma}_seed{n}   kind variant: the main matrix of every seed with
@@ -270,11 +270,17 @@ class Plan:
         r = c.get("rate", {})
         if r.get("enabled", False):
             sigma = r["axial_stress_kPa"]
-            for group in r["groups"]:
-                for f in r["factors"]:
-                    e = self._shear_entry(f"rate_{group}_s{_stress(sigma)}_x{fmt_factor(f)}", "rate",
-                                          group, sigma, seed, factor=float(f))
-                    self._add(e, alias(group, sigma, seed, e))
+            rseeds = [int(n) for n in r.get("seeds") or [primary]]
+            unknown = [str(n) for n in rseeds if n not in seeds]
+            if unknown:
+                raise ValueError(f"rate.seeds: {', '.join(unknown)} not in main.seeds "
+                                 f"({', '.join(map(str, seeds))}): the rate test shears the main specimens")
+            for n in rseeds:
+                for group in r["groups"]:
+                    for f in r["factors"]:
+                        name = f"rate_{group}_s{_stress(sigma)}_x{fmt_factor(f)}" + ("" if n == primary else f"_seed{n}")
+                        e = self._shear_entry(name, "rate", group, sigma, n, factor=float(f))
+                        self._add(e, alias(group, sigma, n, e))
 
         s = c.get("scaling", {})
         if s.get("enabled", False):
