@@ -58,11 +58,17 @@ variants:
   a01g135:
     shear: {local_damping: 0.1}
     crushing: {growth_ms: 13.5}
-# q0 = 3.0 MPa at alpha = 0.3 and 0.5 (why: docs/protocol.md, "Growth at alpha = 0.1").
+# alpha = 0.3 and 0.5 (why: docs/protocol.md, "Growth at alpha = 0.1"); at 0.3, the default
+# profile's damping, the growth convergence of both groups (docs/protocol.md, section 5).
   a03g45:
-    groups: [q3.00]
     shear: {local_damping: 0.3}
     crushing: {growth_ms: 4.5}
+  a03g15:
+    shear: {local_damping: 0.3}
+    crushing: {growth_ms: 1.5}
+  a03g135:
+    shear: {local_damping: 0.3}
+    crushing: {growth_ms: 13.5}
   a05g45:
     groups: [q3.00]
     shear: {local_damping: 0.5}
@@ -86,9 +92,11 @@ variants:
     crushing: {growth_ms: 13.5, d_lim_mm: 1.0}
     output: {snapshots_mm: [0, 2.0, 4.0]}
 compare: [[ensemble, g05], [ensemble, g45], [ensemble, g135], [g45, g135], [p2g15, p2g05], [p2g15, p2g45],
-          [ensemble, p2g15], [g45, p2g15], [a01g15, a01g45], [a01g45, a01g135]]
+          [ensemble, p2g15], [g45, p2g15], [a01g15, a01g45], [a01g45, a01g135], [a03g45, a03g15],
+          [a03g45, a03g135]]
 series:
   growth: {g05: growth 0.5 ms, ensemble: growth 1.5 ms, g45: growth 4.5 ms, g135: growth 13.5 ms}
   pause2: {p2g05: growth 0.5 ms pause 2, p2g15: growth 1.5 ms pause 2, p2g45: growth 4.5 ms pause 2}
   a01growth: {a01g15: growth 1.5 ms, a01g45: growth 4.5 ms, a01g135: growth 13.5 ms}
   cascade: {c15: growth 1.5 ms, c45: growth 4.5 ms, c135: growth 13.5 ms}
+  a03growth: {a03g15: growth 1.5 ms, a03g45: growth 4.5 ms, a03g135: growth 13.5 ms}

@@ -350,7 +350,8 @@ def test_manifest_of_the_run_plan(tmp_path, overlay):
     rate = json.loads((tmp_path / "figures" / "rate_independence.json").read_text())
     scaling = json.loads((tmp_path / "figures" / "scaling_effect.json").read_text())
     groups = [g["group"] for g in rate["groups"]]
-    assert groups == (["unbreakable", "q3.00"] if overlay == "smoke" else ["unbreakable"])
+    # the default profile runs no rate test of its own (its rate.evidence names the study's)
+    assert groups == (["unbreakable", "q3.00"] if overlay == "smoke" else [])
     for g in rate["groups"]:
         assert [r["factor"] for r in g["rates"]] == sorted(cfg["rate"]["factors"])  # every factor of the plan
         # the profiles shear their rate runs from one seed: the ensemble test cannot decide

@@ -87,7 +87,7 @@ def test_index_verdict_grid_one_row_per_claim_with_thumbnails(tmp_path):
     p = tmp_path / "claims.json"
     p.write_text(json.dumps({"protocol": {"shear_velocity_mm_s": [1000, 1000], "stiffness_scale": [1, 1],
                                           "inertial_number_median": [0.01, 0.02], "seeds": [1, 2],
-                                          "growth_duration_s": [0.003, 0.003]},
+                                          "growth_duration_s": [0.003, 0.003], "local_damping": [0.3, 0.3]},
                              "claims": [
         {"id": "C3", "claim": "q0 > 4.5 MPa", "verdict": "inconclusive", "label": "inconclusive",
          "ours": "uncrushed 97.0%", "paper": "> 90 % uncrushed", "seeds_agree": [2, 2],
@@ -102,4 +102,4 @@ def test_index_verdict_grid_one_row_per_claim_with_thumbnails(tmp_path):
     assert "not evaluable: run checks" in h and '<tr class="ne">' in h
     line = make_index.protocol_line(str(p))
     assert "1000 mm/s" in line and "0.01–0.02" in line and "stiffness scale 1" in line and "seeds 1, 2" in line
-    assert "growth 3 ms" in line
+    assert "growth 3 ms" in line and "local damping 0.3," in line

@@ -75,7 +75,7 @@ def test_overlay_dry_run(profile):
 
 @pytest.mark.parametrize("profile, shears, compares, study_compares", [
     ("study_scatter", 105, 13, 0), ("study_start", 6, 1, 0), ("study_stiffness", 23, 2, 4),
-    ("study_growth", 66, 10, 0)])
+    ("study_growth", 81, 12, 0)])
 def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     """A protocol study plans its prepares, shears, tables and comparisons (a comparison with
     another study reads that study's committed table on a machine that never ran it), and
@@ -87,7 +87,7 @@ def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     assert c["shear"] == shears
     assert c.get("protocol_compare", 0) == compares and c.get("protocol_compare_study", 0) == study_compares
     assert c.get("protocol_plot", 0) == compares and c.get("protocol_plot_study", 0) == study_compares
-    assert c.get("protocol_series", 0) == (4 if profile == "study_growth" else 0)
+    assert c.get("protocol_series", 0) == (5 if profile == "study_growth" else 0)
     assert "claims" not in c and "manifest" not in c
 
 

@@ -193,7 +193,8 @@ def protocol_line(claims_json: str | None) -> str:
     growth = rng([v * 1e3 for v in gd], "{:.3g}") + " ms" if gd else "–"
     return (f'<p class="proto"><b>Protocol:</b> shear velocity {rng(pr.get("shear_velocity_mm_s"))} mm/s, '
             f'inertial number (median) {rng(pr.get("inertial_number_median"), "{:.2g}")}, stiffness scale '
-            f'{rng(pr.get("stiffness_scale"))}, growth {html.escape(growth)}, seeds '
+            f'{rng(pr.get("stiffness_scale"))}, local damping {rng(pr.get("local_damping"))}, '
+            f'growth {html.escape(growth)}, seeds '
             f'{", ".join(map(str, pr.get("seeds", []))) or "–"}.</p>')
 
 
