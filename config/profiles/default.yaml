@@ -46,8 +46,8 @@ crushing: {growth_ms: 4.5, d_lim_mm: 3.2}
 
 threads: {prepare: 1, shear: 1, validation: 1}
 
-# The rate test is study_scatter's (five seeds a side, docs/protocol.md sections 4 and 5): at
-# 100 mm/s on three seeds it would add about half an hour to the main job.
+# No rate runs of its own: the protocol's rate test is study_scatter's (why and its cost:
+# docs/protocol.md, section 5).
 rate:
   enabled: false
   evidence: >-
