@@ -73,6 +73,33 @@ def test_overlay_dry_run(profile):
     assert c["index"] == 1 and c["claims"] == 1
 
 
+@pytest.mark.parametrize("profile", [None, "smoke", "default"])
+def test_manifest_command_parses(profile):
+    """The manifest rule's shell line, as Snakemake prints it, parses with make_manifest's own
+    argument parser: an empty description or rate.evidence must stay one argument (the smoke
+    profile has no rate.evidence; its unquoted empty value once broke the CI run)."""
+    import importlib.util
+    import shlex
+    cfg = ["--configfile", f"config/profiles/{profile}.yaml"] if profile else []
+    name = f"dryrun_manifest_{profile or 'paper'}"
+    r = snakemake("-n", "-p", "--forceall", "--cores", "2", *cfg, "--config", f"profile={name}",
+                  "--", f"results/{name}/manifest.json")
+    assert r.returncode == 0, r.stdout + r.stderr
+    lines = [ln for ln in r.stdout.splitlines() if "make_manifest.py --profile" in ln]
+    assert len(lines) == 1, r.stdout
+    argv = shlex.split(lines[0].split(" > ")[0])
+    assert argv[1] == "workflow/scripts/make_manifest.py"
+    spec = importlib.util.spec_from_file_location("make_manifest", REPO / argv[1])
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    a = mod.build_parser().parse_args(argv[2:])
+    assert a.profile == name
+    assert a.output == f"results/{name}/manifest.json"
+    assert isinstance(json.loads(a.runs_json), list) and json.loads(a.runs_json)
+    expected = {"default": "docs/protocol.md"}.get(profile)
+    assert (a.rate_evidence.startswith(expected) if expected else a.rate_evidence == ""), a.rate_evidence
+
+
 @pytest.mark.parametrize("profile, shears, compares, study_compares", [
     ("study_scatter", 105, 13, 0), ("study_start", 6, 1, 0), ("study_stiffness", 23, 2, 4),
     ("study_growth", 81, 12, 0)])

@@ -38,8 +38,9 @@ rule manifest:
     log:
         f"{P}/logs/manifest.log",
     shell:
-        "{params.py} {input.script} --profile {params.profile} --description {params.description:q}"
-        " --rate-evidence {params.rate_evidence:q}"
+        # --key=value: an empty value (no description, no rate evidence) stays one argument.
+        "{params.py} {input.script} --profile {params.profile} --description={params.description:q}"
+        " --rate-evidence={params.rate_evidence:q}"
         " --runs-json {params.runs:q} --claims {input.claims} -o {output} > {log} 2>&1"
 
 

@@ -56,7 +56,7 @@ def result_info(path: str) -> dict:
     return out
 
 
-def main(argv=None) -> int:
+def build_parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--profile", required=True)
     ap.add_argument("--description", default="")
@@ -65,7 +65,11 @@ def main(argv=None) -> int:
     ap.add_argument("--runs-json", required=True)
     ap.add_argument("--claims", required=True, help="config/claims.yaml (thresholds)")
     ap.add_argument("-o", "--output", required=True)
-    a = ap.parse_args(argv)
+    return ap
+
+
+def main(argv=None) -> int:
+    a = build_parser().parse_args(argv)
 
     runs = json.loads(a.runs_json)
     with open(a.claims) as f:
