@@ -96,7 +96,9 @@ run_checks:
   unbreakable_damping_work_fraction_max_by_local_damping: {0.1: 0.07, 0.3: 0.12}
   # Originals crushed at the first step of shear (already above their strength before
   # shearing) at most the onset fraction: more, and the collective onset is decided by the
-  # consolidation, not by the shear.
+  # consolidation, not by the shear. It gates only the comparisons that read the onset: the
+  # crushes themselves belong to the paper's protocol (one consolidated specimen per stress,
+  # crushing from the start of shear) and count in every crushed fraction.
   first_step_crushed_fraction_max: 0.01
   # Records a summary must carry for the checks above to be made; a run lacking one is gated
   # ("missing record").

@@ -159,7 +159,7 @@ def c14(E: Ensemble, cfg: dict) -> Verdict:
     comp = E.single("enrichment − 1", "enrichment", {s: v[0][0] for s, v in per.items()}, lambda r: None)
     comp.values = {s: obs / uni - c["enrichment_min"] for s, (rs, n, obs, uni) in per.items()}
     comp.runs = sorted({r.name for v in per.values() for r in v[0]})
-    comp.gated = {r: w for r, w in E.gates.items() if r in comp.runs}
+    comp.gated = E.gated(comp.runs, comp.quantity)
     for s, (rs, n, obs, uni) in per.items():
         binom_se[s] = math.sqrt(obs * (1 - obs) / n) / uni
         nums[f"seed {s}"] = {"events": n, "either": obs, "uniform_either": uni, "enrichment_either": obs / uni}

@@ -13,6 +13,14 @@ from typing import Callable
 import numpy as np
 
 from analysis.claims.runs import RunData, run_gates
+
+# Comparison quantities (before any "/trend", "/pair") whose statistic reads the collective
+# crushing onset: only these are gated by the onset-only run check (runs.ONSET_ONLY_CHECK).
+ONSET_QUANTITIES = frozenset({"onset", "separation−onset", "onset−peak"})
+
+
+def uses_onset(quantity: str) -> bool:
+    return quantity.split("/")[0] in ONSET_QUANTITIES
 from analysis.claims.verdict import Comparison, NotEvaluable, Part, Verdict, mean_of, verdict_of
 
 
@@ -20,7 +28,10 @@ class Ensemble:
     def __init__(self, runs: list[RunData], cfg: dict):
         self.runs = {(r.group, r.sigma_kPa, r.seed): r for r in runs}
         self.cfg = cfg
+        # every reason a run fails a check (the report's list), and the reasons that gate a
+        # comparison not reading the onset
         self.gates = {r.name: "; ".join(g) for r in runs if (g := run_gates(r, cfg))}
+        self._gates_no_onset = {r.name: "; ".join(g) for r in runs if (g := run_gates(r, cfg, uses_onset=False))}
 
     def __bool__(self) -> bool:
         return bool(self.runs)
@@ -57,8 +68,10 @@ class Ensemble:
         return list(self.runs.values())
 
     # -- comparison builders --------------------------------------------------------------
-    def _gated(self, runs: list[RunData]) -> dict[str, str]:
-        return {r.name: self.gates[r.name] for r in runs if r.name in self.gates}
+    def gated(self, names: list[str], quantity: str) -> dict[str, str]:
+        """run name -> why it fails the run checks that apply to a comparison of `quantity`."""
+        gates = self.gates if uses_onset(quantity) else self._gates_no_onset
+        return {n: gates[n] for n in names if n in gates}
 
     def single(self, label: str, quantity: str, cell: dict[int, RunData],
                stat: Callable[[RunData], float | None], **kw) -> Comparison:
@@ -69,7 +82,8 @@ class Ensemble:
             if x is not None and math.isfinite(x):
                 vals[seed] = float(x)
                 used.append(r)
-        return Comparison(label, quantity, vals, [r.name for r in used], self._gated(used), **kw)
+        names = [r.name for r in used]
+        return Comparison(label, quantity, vals, names, self.gated(names, quantity), **kw)
 
     def multi(self, label: str, quantity: str, cells: list[dict[int, RunData]],
               stat: Callable[[list[RunData]], float | None], **kw) -> Comparison:
@@ -82,7 +96,8 @@ class Ensemble:
             if x is not None and math.isfinite(x):
                 vals[seed] = float(x)
                 used += rs
-        return Comparison(label, quantity, vals, sorted({r.name for r in used}), self._gated(used), **kw)
+        names = sorted({r.name for r in used})
+        return Comparison(label, quantity, vals, names, self.gated(names, quantity), **kw)
 
     def trend(self, label: str, quantity: str, cells: list[tuple[str, dict[int, RunData]]],
               value: Callable[[RunData], float | None], increasing: bool, margin: float = 0.0,

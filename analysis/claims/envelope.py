@@ -57,8 +57,8 @@ def c9(E: Ensemble, cfg: dict) -> Verdict:
             for (ga, a), (gb, b) in zip(zip(groups, k), zip(groups[1:], k[1:])):
                 pairs.setdefault((ga, gb), {})[s] = b - a
         used = [x[s] for g in groups for x in cells[g] for s in seeds_all]
-        gated = {r.name: E.gates[r.name] for r in used if r.name in E.gates}
         names = [r.name for r in used]
+        gated = E.gated(names, "curvature")
         pc.comparisons.append(Comparison("trend of curvature over " + " < ".join(groups), "curvature/trend",
                                          vals, names, gated))
         for (ga, gb), v in pairs.items():

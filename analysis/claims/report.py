@@ -15,9 +15,9 @@ from pathlib import Path
 from analysis import metrics, rate
 from analysis.atomic import write_text_atomic
 from analysis.claims.crushing import tension
-from analysis.claims.ensemble import Ensemble
+from analysis.claims.ensemble import Ensemble, uses_onset
 from analysis.claims.registry import CLAIMS, Claim
-from analysis.claims.runs import RunData, load_runs, protocol
+from analysis.claims.runs import ONSET_ONLY_CHECK, RunData, load_runs, protocol
 from analysis.claims.verdict import NOT_EVALUABLE, VERDICTS, NotEvaluable, Verdict
 from analysis.config import check_config, load_config
 from analysis.manifest import run_of
@@ -34,6 +34,13 @@ def evaluate(claim: Claim, E: Ensemble, cfg: dict) -> Verdict:
 def label(v: dict) -> str:
     """The verdict as the page shows it: gated ones say why."""
     return "not evaluable: run checks" if v["verdict"] == NOT_EVALUABLE and v.get("gates") else v["verdict"]
+
+
+def onset_parts(report: dict) -> str:
+    """The claim parts with a comparison reading the crushing onset, as "C7 (part), ..."."""
+    out = [f"{e['id']} ({p['name']})" for e in report["claims"] for p in e["parts"]
+           if any(uses_onset(c["quantity"]) for c in p["comparisons"])]
+    return ", ".join(out) or "none in this profile"
 
 
 def check(runs: list[RunData], cfg: dict) -> dict:
@@ -136,7 +143,9 @@ def render_md(report: dict, profile: str, commit: str) -> str:
                 reasons.setdefault(why.split(":")[0], []).append(n)
         L += [f"**Run checks:** {len(gated)} runs fail them (config/claims.yaml `run_checks`; each run's reasons "
               "in claims.json `run_checks.gated`); a verdict resting on one is *not evaluable: run checks*: "
-              + "; ".join(f"{k} {len(v)} runs" for k, v in reasons.items()), ""]
+              + "; ".join(f"{k} {len(v)} runs" + (f" (these gate only the comparisons reading the crushing onset: "
+                                                   f"{onset_parts(report)})" if k == ONSET_ONLY_CHECK else "")
+                          for k, v in reasons.items()), ""]
     L += ["| claim | verdict | ours | paper | seeds agree | figure |", "|---|---|---|---|---|---|"]
     for e in report["claims"]:
         a, n = e.get("seeds_agree", [0, 0])

@@ -75,9 +75,17 @@ class RunData:
         return best[1] if best else None
 
 
-def run_gates(r: RunData, cfg: dict) -> list[str]:
+# The check that concerns only the crushing onset: crushes at the first step of shear are
+# part of the paper's protocol (every group starts from one consolidated specimen, SPEC §1)
+# and count in every crushed fraction, but many of them decide where the collective onset
+# falls.
+ONSET_ONLY_CHECK = "first-step crushes"
+
+
+def run_gates(r: RunData, cfg: dict, uses_onset: bool = True) -> list[str]:
     """Why a run did not test what it claims to (config/claims.yaml `run_checks`), each as
-    "<check>: <measured>"; [] if it did."""
+    "<check>: <measured>"; [] if it did. uses_onset=False leaves out the check that matters
+    only to a statistic reading the crushing onset (ONSET_ONLY_CHECK)."""
     c = cfg.get("run_checks", {})
     s, out = r.s, []
     missing = [k for k in c.get("required_records", []) if s.get(k) in (None, {}, [])]
@@ -108,10 +116,10 @@ def run_gates(r: RunData, cfg: dict) -> list[str]:
             out.append(f"damping: {dw:.1%} of the wall work at local damping {alpha:g} (> {lim:.1%})")
     cr = s.get("crushing") or {}
     lim = c.get("first_step_crushed_fraction_max")
-    if lim is not None and r.breakable and r.originals and cr.get("first_step_events"):
+    if uses_onset and lim is not None and r.breakable and r.originals and cr.get("first_step_events"):
         f = cr["first_step_events"] / r.originals
         if f > lim:
-            out.append(f"first-step crushes: {cr['first_step_events']} at the first step of shear "
+            out.append(f"{ONSET_ONLY_CHECK}: {cr['first_step_events']} at the first step of shear "
                        f"({f:.1%} of the originals, > {lim:.0%})")
     return out
 

@@ -515,15 +515,28 @@ def test_the_damping_bound_is_the_one_measured_at_the_runs_alpha():
     assert set(check(runs, cfg)["run_checks"]["gated"]) == {r.name for r in each(runs, "unbreakable", 250.0)}
 
 
-def test_first_step_crushes_gate_and_a_failure_stays_a_failure():
+def test_first_step_crushes_gate_only_the_onset_and_a_failure_stays_a_failure():
     runs = world()
     for r in each(runs, "q3.00", 300.0):
         r.s["crushing"]["first_step_events"] = 200     # 5.6 % of the originals
     m_c3(runs)                                         # C3 fails on runs that pass the checks
     rep = check(runs, CFG)
-    assert all("first step" in w for w in rep["run_checks"]["gated"].values())
+    assert set(rep["run_checks"]["gated"]) == {r.name for r in each(runs, "q3.00", 300.0)}
+    assert all("first-step crushes" in w for w in rep["run_checks"]["gated"].values())
     v = {e["id"]: e for e in rep["claims"]}
-    assert v["C3"]["verdict"] == "fail" and v["C2"]["verdict"] == "not evaluable"
+    assert v["C3"]["verdict"] == "fail"
+    # the crushed counts are the protocol's (one consolidated specimen): C2 stays judged...
+    assert v["C2"]["verdict"] == verdicts(world())["C2"]["verdict"] == "pass" and not v["C2"]["gates"]
+    # ...while every comparison reading the onset of those runs is gated, and nothing else is
+    for e in rep["claims"]:
+        for p in e["parts"]:
+            for c in p["comparisons"]:
+                reads_onset = c["quantity"].split("/")[0] in {"onset", "separation−onset", "onset−peak"}
+                touches = any(n.startswith("q3.00") and "300" in n for n in c["runs"])
+                assert bool(c["gated"]) == (reads_onset and touches), (e["id"], c["label"])
+    assert v["C7"]["label"] == v["C8"]["label"] == "not evaluable: run checks"
+    md = claims.render_md(rep, "synthetic", "abc")
+    assert "these gate only the comparisons reading the crushing onset: C5 (separate where crushing starts)" in md
 
 
 # ----------------------------------------------------------------------- C13 measure
