@@ -43,6 +43,14 @@ def onset_parts(report: dict) -> str:
     return ", ".join(out) or "none in this profile"
 
 
+def agree_label(e: dict) -> str:
+    """"a/n" seeds agreeing in every comparison, and the count without the reversal checks
+    the ensemble passed when that differs (verdict.seeds_agree)."""
+    a, n = e.get("seeds_agree") or [0, 0]
+    b = (e.get("seeds_agree_trends") or [a, n])[0]
+    return f"{a}/{n}" + (f" (every step), {b}/{n} (trends)" if b != a else "")
+
+
 def check(runs: list[RunData], cfg: dict) -> dict:
     E = Ensemble(runs, cfg)
     out = []
@@ -56,9 +64,11 @@ def check(runs: list[RunData], cfg: dict) -> dict:
         out.append({"id": claim.id, "section": claim.section, "claim": claim.spec, "paper_words": claim.words,
                     "paper": claim.paper, "ours": v.ours, "figures": list(claim.figures), "verdict": v.verdict,
                     "reason": v.reason, "parts": parts, "numbers": v.numbers, "runs": v.runs,
-                    "gates": v.gates, "seeds_agree": list(v.agree), "ungated": v.ungated})
+                    "gates": v.gates, "seeds_agree": list(v.agree), "seeds_agree_trends": list(v.agree_trends),
+                    "ungated": v.ungated})
     for e in out:
         e["label"] = label(e)
+        e["agree_label"] = agree_label(e)
     counts = {k: sum(1 for e in out if e["verdict"] == k) for k in VERDICTS}
     return {"claims": out, "counts": counts, "tension": tension(E, cfg), "seeds": E.seeds(),
             "protocol": protocol(runs), "run_checks": {"gated": E.gates, **cfg.get("run_checks", {})},
@@ -148,11 +158,10 @@ def render_md(report: dict, profile: str, commit: str) -> str:
                           for k, v in reasons.items()), ""]
     L += ["| claim | verdict | ours | paper | seeds agree | figure |", "|---|---|---|---|---|---|"]
     for e in report["claims"]:
-        a, n = e.get("seeds_agree", [0, 0])
         figs = ", ".join(f"[{f}](figures/{f}.png)" for f in e["figures"])
         shown = e["label"] + (f" (without the gate: {e['ungated']})" if e.get("ungated") else "")
         L.append(f"| {e['id']}: {e['claim']} | **{shown}** | {_cell(e.get('ours') or e['reason'] or '–')} | "
-                 f"{_cell(e.get('paper', ''))} | {a}/{n} | {figs} |")
+                 f"{_cell(e.get('paper', ''))} | {e.get('agree_label') or agree_label(e)} | {figs} |")
     L += ["", "## Details", ""]
     for e in report["claims"]:
         L += [f"### {e['id']} — {e['label']}", "", f"> {e['paper_words']} (paper §{e['section']})", ""]

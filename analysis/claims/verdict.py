@@ -181,12 +181,16 @@ def combine(parts: list[Part]) -> str:
     return all_of([p.verdict for p in parts])
 
 
-def seeds_agree(parts: list[Part]) -> tuple[int, int]:
-    """(seeds whose own values go the claimed way in every comparison, seeds measured)."""
+def seeds_agree(parts: list[Part], every_step: bool = True) -> tuple[int, int]:
+    """(seeds whose own values go the claimed way in every comparison, seeds measured).
+    every_step=False leaves out the reversal checks (only_fails) the ensemble did not fail:
+    one seed's step between two adjacent cells is within that seed's scatter by design, so a
+    trend over six groups can hold in every seed while some seed reverses some step."""
     seeds = sorted({s for p in parts for c in p.comparisons if not c.only_fails for s in c.values})
     ok = 0
     for s in seeds:
-        a = [c.seed_agrees(s) for p in parts for c in p.comparisons]
+        a = [c.seed_agrees(s) for p in parts for c in p.comparisons
+             if every_step or not c.only_fails or c.verdict == FAIL]
         ok += all(x is not False for x in a)
     return ok, len(seeds)
 
@@ -202,6 +206,7 @@ class Verdict:
     ours: str = ""                       # the headline number(s), beside the paper's
     gates: dict[str, str] = field(default_factory=dict)
     agree: tuple[int, int] = (0, 0)
+    agree_trends: tuple[int, int] = (0, 0)   # the same without the reversal checks that held
     ungated: str | None = None           # what a gated verdict would be without the gate
 
 
@@ -217,7 +222,8 @@ def verdict_of(cid: str, parts: list[Part], numbers: dict, ours: str) -> Verdict
     if v == NOT_EVALUABLE and gates:
         ungated = all_of([p.ungated or NOT_EVALUABLE for p in parts])
         reason = f"{len(gates)} runs gated; without the gate: {ungated}. " + reason
-    return Verdict(cid, v, reason, numbers, parts, runs, ours, gates, seeds_agree(parts), ungated)
+    return Verdict(cid, v, reason, numbers, parts, runs, ours, gates, seeds_agree(parts),
+                   seeds_agree(parts, every_step=False), ungated)
 
 
 def mean_of(xs) -> float | None:

@@ -245,6 +245,28 @@ def test_every_part_of_every_claim_has_a_failing_mutation():
             assert (cid, p["name"]) in have, (cid, p["name"])
 
 
+def test_seeds_agree_counts_every_step_and_the_trends_apart():
+    """One seed reversing one adjacent step of C6 (q4.50 and q5.00 swapped at 200 kPa) while
+    its trend over the groups holds: it disagrees "in every step" but agrees on the trends; the
+    ensemble's reversal check, which that one seed does not fail, leaves C6 passing. When every
+    seed reverses the step, the reversal check fails and no seed agrees on either count."""
+    runs = world()
+    a = next(r for r in each(runs, "q4.50", 200.0) if r.seed == 2)
+    b = next(r for r in each(runs, "q5.00", 200.0) if r.seed == 2)
+    a.s["peak"]["ratio"], b.s["peak"]["ratio"] = b.s["peak"]["ratio"], a.s["peak"]["ratio"]
+    e = verdicts(runs)["C6"]
+    assert e["verdict"] == "pass"
+    assert e["seeds_agree"] == [2, 3] and e["seeds_agree_trends"] == [3, 3]
+    assert e["agree_label"] == "2/3 (every step), 3/3 (trends)"
+    md = claims.render_md(check(runs, CFG), "synthetic", "abc")
+    assert "| 2/3 (every step), 3/3 (trends) |" in md
+    runs = world()
+    m_c2(runs)                       # q5.50 crushes twice q4.50's count at 200 kPa, every seed
+    e = verdicts(runs)["C2"]
+    assert e["verdict"] == "fail" and e["seeds_agree"] == e["seeds_agree_trends"] == [0, 3]
+    assert e["agree_label"] == "0/3"
+
+
 # Trend parts: one reversed seed of three leaves the ensemble trend standing (it may pass, with
 # the disagreement shown); every other part rests on that one value and must not pass.
 TRENDS = {"grows with axial stress", "falls as q0 rises", "weaker separate earlier", "peak falls with q0",

@@ -93,13 +93,15 @@ def test_index_verdict_grid_one_row_per_claim_with_thumbnails(tmp_path):
          "ours": "uncrushed 97.0%", "paper": "> 90 % uncrushed", "seeds_agree": [2, 2],
          "figures": ["fig09_size_classes"]},
         {"id": "C6", "claim": "peak", "verdict": "not evaluable", "label": "not evaluable: run checks",
-         "ours": "", "paper": "lower", "seeds_agree": [1, 2], "figures": ["fig10_shear_stress"]}]}))
+         "ours": "", "paper": "lower", "seeds_agree": [1, 2], "seeds_agree_trends": [2, 2],
+         "agree_label": "1/2 (every step), 2/2 (trends)", "figures": ["fig10_shear_stress"]}]}))
     rel = lambda x: os.path.relpath(x, tmp_path)
     h = make_index.verdict_grid(str(p), str(fig), rel)
     assert h.count("<tr class=") == 2
     assert '<tr class="inc">' in h and "uncrushed 97.0%" in h and "&gt; 90 % uncrushed" in h and "2/2" in h
     assert '<img src="figures/fig09_size_classes.png"' in h and 'href="#fig10_shear_stress"' in h
     assert "not evaluable: run checks" in h and '<tr class="ne">' in h
+    assert "<td>1/2 (every step), 2/2 (trends)</td>" in h
     line = make_index.protocol_line(str(p))
     assert "1000 mm/s" in line and "0.01–0.02" in line and "stiffness scale 1" in line and "seeds 1, 2" in line
     assert "growth 3 ms" in line and "local damping 0.3," in line

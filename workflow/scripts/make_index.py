@@ -167,13 +167,14 @@ def verdict_grid(claims_json: str | None, figures_dir: str, rel) -> str:
             else:
                 thumbs.append(f'<a href="#{html.escape(name)}">{html.escape(name)}</a>')
         a, n = (e.get("seeds_agree") or [0, 0])[:2]
+        agree = e.get("agree_label") or f"{a}/{n}"   # claims.json of analysis/claims/report.py
         cls = VERDICT_CLASS.get(e.get("verdict"), "")
         ungated = (f'<br><span class="small">without the gate: {html.escape(e["ungated"])}</span>'
                    if e.get("ungated") else "")
         h.append(f'<tr class="{cls}"><td><b>{html.escape(e["id"])}</b> {html.escape(e.get("claim", ""))}</td>'
                  f'<td class="v">{html.escape(e.get("label", e.get("verdict", "")))}{ungated}</td>'
                  f'<td>{html.escape(e.get("ours") or e.get("reason") or "–")}</td><td>{html.escape(e.get("paper", ""))}</td>'
-                 f'<td>{a}/{n}</td><td>{"".join(thumbs)}</td></tr>')
+                 f'<td>{html.escape(agree)}</td><td>{"".join(thumbs)}</td></tr>')
     return "\n".join(h) + "</table>"
 
 
