@@ -21,6 +21,17 @@ ONSET_QUANTITIES = frozenset({"onset", "separation−onset", "onset−peak"})
 
 def uses_onset(quantity: str) -> bool:
     return quantity.split("/")[0] in ONSET_QUANTITIES
+
+
+def rank_trend(values: dict[int, float], cells: int) -> float | None:
+    """The change from the first to the last of `cells` ordered cells on the least-squares
+    line of value against rank, from the values at the ranks measured ({rank: value});
+    None unless the first and the last cell and at least half of the cells are among them
+    (a line through the two ends alone is their difference, not a trend)."""
+    if 0 not in values or cells - 1 not in values or len(values) < max(2, (cells + 1) // 2):
+        return None
+    r = sorted(values)
+    return float(np.polyfit(np.asarray(r, float), np.asarray([values[i] for i in r], float), 1)[0]) * (cells - 1)
 from analysis.claims.verdict import Comparison, NotEvaluable, Part, Verdict, mean_of, verdict_of
 
 
@@ -103,26 +114,31 @@ class Ensemble:
               value: Callable[[RunData], float | None], increasing: bool, margin: float = 0.0,
               unit: str = "") -> list[Comparison]:
         """A monotone claim over ordered cells (e.g. groups by q0 at one stress): the trend —
-        per seed having every cell, the change from the first to the last cell on the
-        least-squares line of value against the cells' rank (slope × (cells − 1), in units of
-        value, so that the resolution margin applies as to a difference), signed by the
-        claimed direction — and one reversal check per adjacent pair (paired difference within
-        a seed; it can fail the part, never pass it). Cells missing a value drop that seed."""
+        per seed, the change from the first to the last cell on the least-squares line of
+        value against the cells' rank (rank_trend: slope × (cells − 1), in units of value, so
+        that the resolution margin applies as to a difference), signed by the claimed
+        direction — and one reversal check per adjacent pair (paired difference within a seed;
+        it can fail the part, never pass it). A seed lacking middle cells (a profile's
+        `main.seeds_by_group`) measures the trend on the cells it has, at their ranks, if it
+        has the first, the last and at least half of them (rank_trend); else it is left out."""
         sign = 1.0 if increasing else -1.0
         out: list[Comparison] = []
         if len(cells) < 2:
             return out
         cl = [c for _, c in cells]
-
-        def slope(rs):
-            xs = [value(r) for r in rs]
-            if any(x is None for x in xs):
-                return None
-            return sign * float(np.polyfit(np.arange(len(xs)), np.asarray(xs, float), 1)[0]) * (len(xs) - 1)
-
+        vals, used = {}, []
+        for seed in sorted(set().union(*(set(c) for c in cl))):
+            ranked = {i: c[seed] for i, c in enumerate(cl) if seed in c}
+            xs = {i: value(r) for i, r in ranked.items()}
+            xs = {i: float(x) for i, x in xs.items() if x is not None and math.isfinite(x)}
+            t = rank_trend(xs, len(cl))
+            if t is not None:
+                vals[seed] = sign * t
+                used += [ranked[i] for i in xs]
         names = " < ".join(n for n, _ in cells)
-        out.append(self.multi(f"{label}: trend over {names}", quantity + "/trend", cl, slope,
-                              margin=margin, unit=unit))
+        run_names = sorted({r.name for r in used})
+        out.append(Comparison(f"{label}: trend over {names}", quantity + "/trend", vals, run_names,
+                              self.gated(run_names, quantity + "/trend"), margin=margin, unit=unit))
         for (na, ca), (nb, cb) in zip(cells, cells[1:]):
             def diff(rs):
                 a, b = value(rs[0]), value(rs[1])

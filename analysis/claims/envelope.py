@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from analysis import metrics
-from analysis.claims.ensemble import Ensemble
+from analysis.claims.ensemble import Ensemble, rank_trend
 from analysis.claims.runs import UNBREAKABLE
 from analysis.claims.verdict import Comparison, NotEvaluable, Part, Verdict, mean_of, verdict_of
 
@@ -45,19 +45,25 @@ def c9(E: Ensemble, cfg: dict) -> Verdict:
     pb.finish(cfg, f"{weakest}'s envelope bends down")
     pc = Part("more nonlinear for smaller q0")
     # curvature rises (towards 0) as q0 rises: weaker groups bend down more; paired per seed
-    seeds_all = sorted(set.intersection(*(set(x) for g in groups for x in cells[g])))
+    # a seed measures the trend on the groups it has at every stress (Ensemble.trend)
+    seeds_all = sorted(set().union(*(set(x) for g in groups for x in cells[g])))
     if len(groups) >= 2 and seeds_all:
         vals = {}
         pairs = {}
+        used = []
         for s in seeds_all:
-            k = [curvature([x[s] for x in cells[g]]) for g in groups]
-            if any(v is None for v in k):
+            k = {i: curvature([x[s] for x in cells[g]]) for i, g in enumerate(groups)
+                 if all(s in x for x in cells[g])}
+            k = {i: v for i, v in k.items() if v is not None}
+            t = rank_trend(k, len(groups))
+            if t is None:
                 continue
-            vals[s] = float(np.polyfit(np.arange(len(k)), k, 1)[0]) * (len(k) - 1)
-            for (ga, a), (gb, b) in zip(zip(groups, k), zip(groups[1:], k[1:])):
-                pairs.setdefault((ga, gb), {})[s] = b - a
-        used = [x[s] for g in groups for x in cells[g] for s in seeds_all]
-        names = [r.name for r in used]
+            vals[s] = t
+            used += [x[s] for i in k for x in cells[groups[i]]]
+            for i in range(len(groups) - 1):
+                if i in k and i + 1 in k:
+                    pairs.setdefault((groups[i], groups[i + 1]), {})[s] = k[i + 1] - k[i]
+        names = sorted({r.name for r in used})
         gated = E.gated(names, "curvature")
         pc.comparisons.append(Comparison("trend of curvature over " + " < ".join(groups), "curvature/trend",
                                          vals, names, gated))

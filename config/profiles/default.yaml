@@ -10,20 +10,25 @@
 #   - children grow over 4.5 ms;
 #   - only the original spheres crush (d_lim 3.2 mm; the paper's 1 mm lets fragments crush
 #     again in a cascade this budget cannot pay for);
-#   - the validation box is the smaller preview of before (300 x 300 x 180 mm, 500 mm/s).
+#   - q0 = 3.75, 4.5 and 5.0 MPa (the groups deciding fewest claims) shear on seeds 1-2
+#     only, to fit the main job's budget;
+#   - the validation box is the smaller preview of before (300 x 300 x 180 mm, 500 mm/s),
+#     with the matrix's contact stiffness and damping.
 #   snakemake --cores 2 --configfile config/profiles/default.yaml
 profile: default
 description: >-
-  Default profile: the paper's matrix (6 groups x 4 axial stresses, seeds 1-3) at the
-  paper's geometry (88 x 88 x 56 mm, 3,611 spheres of 5 mm, 17.6 mm of shear, UFR 1e-5), at
+  Default profile: the paper's matrix (6 groups x 4 axial stresses, seeds 1-3; q0 = 3.75,
+  4.5 and 5.0 MPa on seeds 1-2) at the paper's geometry (88 x 88 x 56 mm, 3,611 spheres of 5 mm, 17.6 mm of shear, UFR 1e-5), at
   200 mm/s at 250 kPa and the same inertial number (about 1.8e-3) at the other stresses,
   after a 0.5 mm smooth start, with contact stiffness x 0.1, local damping 0.3, children
   growing over 4.5 ms, and only the originals crushing (d_lim 3.2 mm; paper: 1 mm). The
   departures and the ensemble tests that bound them: docs/protocol.md, section 5.
-  Validation box 300 x 300 x 180 mm (paper: 500 x 500 x 300) at 500 mm/s, a preview.
+  Validation box 300 x 300 x 180 mm (paper: 500 x 500 x 300) at 500 mm/s with the matrix's
+  stiffness x 0.1 and local damping 0.3, a preview.
 
 main:
   seeds: [1, 2, 3]
+  seeds_by_group: {q3.75: [1, 2], q4.50: [1, 2], q5.00: [1, 2]}
   inertial_number_reference_kPa: 250
   run:
     contact: {stiffness_scale: 0.1}
@@ -39,8 +44,9 @@ validation:
     # "The validation specimen").
     compression: {platen_velocity_mm_s: 500}
     consolidation: {ufr_target: 1.0e-2}
+    contact: {stiffness_scale: 0.1}
     servo: {max_velocity_mm_s: 500}
-    shear: {velocity_mm_s: 500, local_damping: 0.7}
+    shear: {velocity_mm_s: 500, local_damping: 0.3}
 
 crushing: {growth_ms: 4.5, d_lim_mm: 3.2}
 

@@ -458,6 +458,32 @@ def _reseed(r, seed):
     return x
 
 
+def test_rank_trend_on_the_cells_a_seed_has():
+    from analysis.claims.ensemble import rank_trend
+    line = {i: 2.0 + 0.5 * i for i in range(6)}
+    assert rank_trend(line, 6) == pytest.approx(2.5)                       # 0.5 per rank × 5
+    assert rank_trend({i: line[i] for i in (0, 3, 4, 5)}, 6) == pytest.approx(2.5)
+    assert rank_trend({i: line[i] for i in (1, 2, 3, 4, 5)}, 6) is None     # lacks the first cell
+    assert rank_trend({i: line[i] for i in (0, 5)}, 6) is None              # two ends only
+    assert rank_trend({0: 1.0, 1: 3.0}, 2) == pytest.approx(2.0)
+
+
+def test_groups_on_fewer_seeds_keep_the_third_seed_in_the_trends():
+    """main.seeds_by_group: q3.75 and q4.50 without seed 3. Seed 3 still measures every
+    trend over the groups (on four of six), the pair checks touching those groups use seeds
+    1-2, and the passing world still passes."""
+    runs = [r for r in world() if not (r.group in ("q3.75", "q4.50") and r.seed == 3)]
+    v = verdicts(runs)
+    assert {k: e["verdict"] for k, e in v.items()} == {k: "pass" for k in IDS}
+    comps = [c for p in v["C6"]["parts"] for c in p["comparisons"]]
+    for c in comps:
+        seeds = sorted(int(k) for k in c["values"])
+        touches = any(g in c["label"] for g in ("q3.75", "q4.50"))
+        assert seeds == ([1, 2] if touches and "→" in c["label"] else [1, 2, 3]), c["label"]
+    c9 = next(c for p in v["C9"]["parts"] for c in p["comparisons"] if c["label"].startswith("trend of curvature"))
+    assert sorted(int(k) for k in c9["values"]) == [1, 2, 3]
+
+
 def test_seed_runs_of_a_subset_are_paired_only_where_their_seed_has_both():
     runs = world(seeds=(1,))
     extra = [_reseed(r, 2) for r in runs if r.group in ("unbreakable", "q3.00") and r.sigma_kPa == 150.0]

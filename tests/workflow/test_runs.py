@@ -154,6 +154,24 @@ def test_main_seeds_default_to_seed_and_a_second_seed_adds_a_matrix():
     assert Plan(load("default")).main_seeds() == [1, 2, 3]
 
 
+def test_seeds_by_group_shears_a_group_on_fewer_specimens():
+    cfg = copy.deepcopy(load())
+    cfg["main"]["seeds"] = [1, 2, 3]
+    cfg["main"]["seeds_by_group"] = {"q3.75": [1, 2], "q4.50": [1, 2]}
+    plan = Plan(cfg)
+    cells = {(e["group"], e["sigma_kPa"], e["seed"]) for e in plan.runs if e["kind"] in ("main", "ensemble")}
+    assert len(cells) == 3 * 24 - 2 * 4
+    assert not any(g in ("q3.75", "q4.50") and n == 3 for g, _, n in cells)
+    assert {(g, n) for g, _, n in cells if g == "q5.50"} == {("q5.50", 1), ("q5.50", 2), ("q5.50", 3)}
+    # seed 3 still prepares its specimens for the other groups
+    assert {e["state"] for e in plan.runs if e["seed"] == 3} == {f"s{s}_seed3" for s in (150, 200, 250, 300)}
+    for bad, why in [({"q3.75": [2, 3]}, "lacks the main seed 1"), ({"q3.75": [1, 4]}, "4 not in main.seeds"),
+                     ({"q9.99": [1]}, "q9.99 not in main.groups")]:
+        cfg["main"]["seeds_by_group"] = bad
+        with pytest.raises(ValueError, match=f"main.seeds_by_group.*{why}"):
+            Plan(cfg)
+
+
 def test_the_rate_test_shears_each_listed_seed_and_aliases_the_main_runs():
     cfg = copy.deepcopy(load())
     cfg["main"]["seeds"] = [1, 2, 3]

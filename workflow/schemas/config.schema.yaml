@@ -82,6 +82,19 @@ properties:
         minItems: 1
         uniqueItems: true
         items: {type: integer, minimum: 0}
+      seeds_by_group:
+        description: >-
+          groups sheared on fewer specimens than main.seeds, each with its seeds (a subset of
+          main.seeds containing the main seed); a group not listed shears on every seed. The
+          claims compare within a seed and measure a trend on the groups a seed has
+          (docs/claims.md); the cut and its cost in verdicts: docs/protocol.md, section 5
+        type: object
+        propertyNames: {$ref: "#/definitions/group"}
+        additionalProperties:
+          type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: integer, minimum: 0}
       inertial_number_reference_kPa:
         description: >-
           hold the inertial number I = (v/h)·d·√(ρ/σ) of the main matrix: run.shear.velocity_mm_s

@@ -212,15 +212,38 @@ class Plan:
         own specimen, so that the claims compare groups within a seed (analysis/claims)."""
         return [int(n) for n in self.config["main"].get("seeds") or [self.config["seed"]]]
 
+    def group_seeds(self, primary: int) -> dict[str, list[int]]:
+        """Each main group's seeds: main.seeds_by_group's subset, else every main seed."""
+        seeds = self.main_seeds()
+        by = self.config["main"].get("seeds_by_group") or {}
+        out = {}
+        for group in self.config["main"]["groups"]:
+            gs = [int(n) for n in by.get(group, seeds)]
+            unknown = [str(n) for n in gs if n not in seeds]
+            if unknown:
+                raise ValueError(f"main.seeds_by_group.{group}: {', '.join(unknown)} not in main.seeds "
+                                 f"({', '.join(map(str, seeds))})")
+            if primary not in gs:
+                raise ValueError(f"main.seeds_by_group.{group}: lacks the main seed {primary} "
+                                 "(the figures of one specimen show every group)")
+            out[group] = gs
+        extra = sorted(set(by) - set(self.config["main"]["groups"]))
+        if extra:
+            raise ValueError(f"main.seeds_by_group: {', '.join(extra)} not in main.groups")
+        return out
+
     def _build(self) -> None:
         c = self.config
         seed = int(c["seed"])
         seeds = self.main_seeds()
         primary = seed if seed in seeds else seeds[0]
         main = {}
+        group_seeds = self.group_seeds(primary)
         for n in [primary] + [n for n in seeds if n != primary]:
             for sigma in c["main"]["axial_stresses_kPa"]:
                 for group in c["main"]["groups"]:
+                    if n not in group_seeds[group]:
+                        continue
                     name = f"{group}_s{_stress(sigma)}" + ("" if n == primary else f"_seed{n}")
                     e = self._shear_entry(name, "main" if n == primary else "ensemble", group, sigma, n)
                     main[(group, sigma, n)] = e
