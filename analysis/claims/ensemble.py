@@ -13,6 +13,7 @@ from typing import Callable
 import numpy as np
 
 from analysis.claims.runs import RunData, run_gates
+from analysis.claims.verdict import Comparison, NotEvaluable, Part, Verdict, mean_of, verdict_of
 
 # Comparison quantities (before any "/trend", "/pair") whose statistic reads the collective
 # crushing onset: only these are gated by the onset-only run check (runs.ONSET_ONLY_CHECK).
@@ -32,7 +33,6 @@ def rank_trend(values: dict[int, float], cells: int) -> float | None:
         return None
     r = sorted(values)
     return float(np.polyfit(np.asarray(r, float), np.asarray([values[i] for i in r], float), 1)[0]) * (cells - 1)
-from analysis.claims.verdict import Comparison, NotEvaluable, Part, Verdict, mean_of, verdict_of
 
 
 class Ensemble:

@@ -7,8 +7,6 @@ to four points is not used: it cannot tell a bend from noise and accepts upward 
 """
 from __future__ import annotations
 
-import numpy as np
-
 from analysis import metrics
 from analysis.claims.ensemble import Ensemble, rank_trend
 from analysis.claims.runs import UNBREAKABLE
