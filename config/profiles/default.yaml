@@ -18,8 +18,8 @@
 profile: default
 description: >-
   Default profile: the paper's matrix (6 groups x 4 axial stresses, seeds 1-3; q0 = 3.75,
-  4.5 and 5.0 MPa on seeds 1-2) at the paper's geometry (88 x 88 x 56 mm, 3,611 spheres of 5 mm, 17.6 mm of shear, UFR 1e-5), at
-  200 mm/s at 250 kPa and the same inertial number (about 1.8e-3) at the other stresses,
+  4.5 and 5.0 MPa on seeds 1-2) at the paper's geometry (88 x 88 x 56 mm, 3,611 spheres of
+  5 mm, 17.6 mm of shear, UFR 1e-5), at 200 mm/s at 250 kPa and the same inertial number (about 1.8e-3) at the other stresses,
   after a 0.5 mm smooth start, with contact stiffness x 0.1, local damping 0.3, children
   growing over 4.5 ms, and only the originals crushing (d_lim 3.2 mm; paper: 1 mm). The
   departures and the ensemble tests that bound them: docs/protocol.md, section 5.

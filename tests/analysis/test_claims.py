@@ -564,6 +564,7 @@ def test_the_damping_bound_is_the_one_measured_at_the_runs_alpha():
 
 
 def test_first_step_crushes_gate_only_the_onset_and_a_failure_stays_a_failure():
+    from analysis.claims.ensemble import uses_onset
     runs = world()
     for r in each(runs, "q3.00", 300.0):
         r.s["crushing"]["first_step_events"] = 200     # 5.6 % of the originals
@@ -579,7 +580,7 @@ def test_first_step_crushes_gate_only_the_onset_and_a_failure_stays_a_failure():
     for e in rep["claims"]:
         for p in e["parts"]:
             for c in p["comparisons"]:
-                reads_onset = c["quantity"].split("/")[0] in {"onset", "separation−onset", "onset−peak"}
+                reads_onset = uses_onset(c["quantity"])
                 touches = any(n.startswith("q3.00") and "300" in n for n in c["runs"])
                 assert bool(c["gated"]) == (reads_onset and touches), (e["id"], c["label"])
     assert v["C7"]["label"] == v["C8"]["label"] == "not evaluable: run checks"
