@@ -1,6 +1,9 @@
 #include "crushbox/core/pair_forces.hpp"
 
+#include <omp.h>
+
 #include <algorithm>
+#include <atomic>
 
 namespace crushbox {
 
@@ -212,9 +215,14 @@ void PairForces::patched(const NeighbourList& list, const Particles& P, const Co
   cross_results_.assign(list.cross().size(), CrossResult{});
 }
 
-// The direct pairs slab by slab, even slabs in parallel, then odd ones; each pair adds
-// into both of its particles (a slab's pairs reach its own slab and the next only). Then
-// the cross pairs, each into its own result slot. Pairs not touching add exact zeros and
+// One parallel region: the direct pairs slab by slab, even slabs, then odd ones, each pair
+// adding into both of its particles (a slab's pairs reach its own slab and the next only);
+// an even slab's task first zeroes the particles it and the next slab hold, so no thread
+// waits for a zeroing pass. The cross pairs, each into its own result slot, fill the time
+// a thread would wait: blocks taken from a shared counter while another thread is still in
+// its even slabs, and the rest after the odd ones. Which thread computes a block cannot
+// change its bytes (a slot has one writer); the slabs keep their static split, so each
+// thread keeps its particles in its own cache. Pairs not touching add exact zeros and
 // release their history.
 void PairForces::compute(Particles& P, const NeighbourList& list, const Vec3& box_length, const Vec3& box_rate,
                          const ContactParams& cp, double dt, bool record, bool parallel) {
@@ -222,12 +230,6 @@ void PairForces::compute(Particles& P, const NeighbourList& list, const Vec3& bo
   double* __restrict f = P.f.data()->data();
   double* __restrict tq = P.t.data()->data();
   Sym3* __restrict s = P.stress.data();
-#pragma omp parallel for schedule(static) if (parallel)
-  for (std::size_t i = 0; i < n; ++i) {
-    P.f[i].setZero();
-    P.t[i].setZero();
-    P.stress[i] = Sym3{};
-  }
   if (record) {  // before the threads: every slab writes into these
     ensure_records(direct_);
     ensure_records(cross_);
@@ -235,8 +237,17 @@ void PairForces::compute(Particles& P, const NeighbourList& list, const Vec3& bo
   const Lane3 len = box_length, rate = box_rate;
   const PairKernelArgs kd = kernel_args(P, list.direct(), direct_), kc = kernel_args(P, list.cross(), cross_);
   const std::size_t nslab = list.slab_count();
+  // particles appended by crushes since the build sit after the last slab, in cross pairs only
+  const std::size_t slabbed = nslab > 0 ? list.slab_first(nslab) : 0;
   const std::uint32_t* pi = list.direct().i.data();
   const std::uint32_t* pj = list.direct().j.data();
+  auto zero = [&](std::size_t a, std::size_t b) {
+    for (std::size_t i = a; i < b; ++i) {
+      P.f[i].setZero();
+      P.t[i].setZero();
+      P.stress[i] = Sym3{};
+    }
+  };
   // The pairs come sorted by i, each with j > i, so no other pair adds into i while its
   // run lasts: i's sums stay in registers through the run (the same additions in the same
   // order, so the same bits), and only j's are read and written per pair.
@@ -269,12 +280,10 @@ void PairForces::compute(Particles& P, const NeighbourList& list, const Vec3& bo
     }
     store();
   };
-  for (std::size_t phase = 0; phase < 2; ++phase) {
-#pragma omp parallel for schedule(static) if (parallel)
-    for (std::size_t sl = phase; sl < nslab; sl += 2)
-      for_pair_chunks(kd, list.direct_begin(list.slab_first(sl)), list.direct_begin(list.slab_first(sl + 1)), record,
-                      cp, dt, len, rate, add_direct);
-  }
+  auto slab = [&](std::size_t sl) {
+    for_pair_chunks(kd, list.direct_begin(list.slab_first(sl)), list.direct_begin(list.slab_first(sl + 1)), record,
+                    cp, dt, len, rate, add_direct);
+  };
   const std::size_t nc = list.cross().size();
   CrossResult* __restrict xr = cross_results_.data();
   auto store_cross = [&](const PairChunk& c, std::size_t p0, int m) {
@@ -288,10 +297,34 @@ void PairForces::compute(Particles& P, const NeighbourList& list, const Vec3& bo
       x.aj = c.aj[q];
     }
   };
-  constexpr std::size_t kBlock = 16 * PairChunk::kSize;
-#pragma omp parallel for schedule(static) if (parallel)
-  for (std::size_t b = 0; b < nc; b += kBlock)
-    for_pair_chunks(kc, b, std::min(nc, b + kBlock), record, cp, dt, len, rate, store_cross);
+  constexpr std::size_t kBlock = 2 * PairChunk::kSize;  // small: a late block delays the barrier
+  const std::size_t cross_blocks = (nc + kBlock - 1) / kBlock;
+  auto cross_block = [&](std::size_t b) {
+    for_pair_chunks(kc, b * kBlock, std::min(nc, (b + 1) * kBlock), record, cp, dt, len, rate, store_cross);
+  };
+  std::atomic<std::size_t> next_block{0};
+  std::atomic<int> even_done{0};
+#pragma omp parallel if (parallel)
+  {
+    const int team = omp_get_num_threads();
+#pragma omp for schedule(static) nowait
+    for (std::size_t sl = 0; sl < nslab; sl += 2) {
+      zero(list.slab_first(sl), list.slab_first(std::min(sl + 2, nslab)));
+      slab(sl);
+    }
+#pragma omp single nowait
+    zero(slabbed, n);
+    even_done.fetch_add(1, std::memory_order_acq_rel);
+    while (even_done.load(std::memory_order_acquire) < team) {
+      const std::size_t b = next_block.fetch_add(1, std::memory_order_relaxed);
+      if (b >= cross_blocks) break;
+      cross_block(b);
+    }
+#pragma omp barrier
+#pragma omp for schedule(static) nowait
+    for (std::size_t sl = 1; sl < nslab; sl += 2) slab(sl);
+    for (std::size_t b; (b = next_block.fetch_add(1, std::memory_order_relaxed)) < cross_blocks;) cross_block(b);
+  }
 }
 
 void PairForces::collect_history(const NeighbourList& list, const std::vector<ParticleId>& id,
