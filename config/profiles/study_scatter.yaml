@@ -99,5 +99,22 @@ variants:
   a01b15:
     groups: [q5.50]
     shear: {local_damping: 0.1}
+# Local damping in the layers frame (docs/protocol.md, section 4, "The damping frame"): the
+# rate tests of a03 / v400a03 and a03b / v100a03b again, damped about each layer's mean flow.
+  a03lay:
+    groups: [unbreakable]
+    shear: {local_damping: 0.3, damping_frame: layers}
+  v400a03lay:
+    groups: [unbreakable]
+    shear: {velocity_mm_s: 400, local_damping: 0.3, damping_frame: layers}
+  a03blay:
+    groups: [q5.50]
+    shear: {local_damping: 0.3, damping_frame: layers}
+    crushing: {growth_ms: 4.5}
+  v100a03blay:
+    groups: [q5.50]
+    shear: {velocity_mm_s: 100, local_damping: 0.3, damping_frame: layers}
+    crushing: {growth_ms: 4.5}
 compare: [[start0, start05], [ensemble, v400], [ensemble, g45], [g45, v100], [g45, a01], [a01, v400a01],
-          [a01b, v400a01b], [a01b15, a01b], [v100a01b, a01b], [a01, a03], [a01b, a03b], [a03, v400a03], [v100a03b, a03b]]
+          [a01b, v400a01b], [a01b15, a01b], [v100a01b, a01b], [a01, a03], [a01b, a03b], [a03, v400a03], [v100a03b, a03b],
+          [a03, a03lay], [a01, a03lay], [a03lay, v400a03lay], [a03b, a03blay], [a01b, a03blay], [v100a03blay, a03blay]]

@@ -13,6 +13,7 @@
 
 #include <cmath>
 #include <random>
+#include <string>
 
 #include "test_support.hpp"
 
@@ -30,7 +31,9 @@ struct Outcome {
   double mass = 0;                            // [kg]
 };
 
-Outcome translate_cluster(double alpha, double beta, int steps, bool moving_frame = false) {
+enum class Frame { absolute, moving, layers };
+
+Outcome translate_cluster(double alpha, double beta, int steps, Frame frame = Frame::absolute) {
   one_thread();
   Simulation s;
   s.params.contact.kn = s.params.contact.ks = 5.5e8;  // docs/spec.md §2.1 [N/m]
@@ -38,9 +41,14 @@ Outcome translate_cluster(double alpha, double beta, int steps, bool moving_fram
   s.params.contact.mu_roll = 0.1;
   s.params.contact.beta_n = s.params.contact.beta_s = beta;
   s.params.local_damping = alpha;
-  if (moving_frame) {  // both "halves" move with the cluster: the frame of a translating box
-    s.params.damping_frame.split = true;
+  if (frame == Frame::moving) {  // both "halves" move with the cluster: the frame of a translating box
+    s.params.damping_frame.kind = DampingFrame::Kind::box_halves;
     s.params.damping_frame.v_below = s.params.damping_frame.v_above = kV;
+  }
+  if (frame == Frame::layers) {  // layers one spacing thick; measured before every step below
+    s.params.damping_frame.kind = DampingFrame::Kind::layers;
+    s.params.damping_frame.z0 = -0.5 * (1.0 - 1e-5) * 2.0 * kR;
+    s.params.damping_frame.dz = (1.0 - 1e-5) * 2.0 * kR;
   }
   s.params.gravity = Vec3::Zero();
   // a 4 x 4 x 4 cubic lattice, spacing (1 − 1e-5)·d: overlap 50 nm, ~27 N per contact, the
@@ -77,7 +85,14 @@ Outcome translate_cluster(double alpha, double beta, int steps, bool moving_fram
   };
   Outcome o;
   o.mass = measure(o.p0, o.ke_internal0);
-  s.run(steps);
+  if (frame == Frame::layers) {
+    for (int k = 0; k < steps; ++k) {
+      s.params.damping_frame.measure_layers(s.particles);
+      s.step();
+    }
+  } else {
+    s.run(steps);
+  }
   measure(o.p1, o.ke_internal1);
   return o;
 }
@@ -112,21 +127,64 @@ TEST(Damping, LocalDampingBrakesATranslatingCluster) {
   EXPECT_LT((free.p1 - free.p0).norm(), 1e-12 * p);
 }
 
-// The same local damping measured in the frame that moves with the cluster (what
-// shear.damping_frame = box_halves does for the upper half of the box): the sign of
-// v − V flips with the ringing, the damping forces average out, and the translation
-// survives while the ringing is still damped.
-TEST(Damping, LocalDampingInTheMovingFrameDoesNotBrake) {
-  const Outcome o = translate_cluster(0.7, 0.0, kSteps, true);
+// Local damping 0.7 in a frame that moves with the cluster: the sign of v − V flips with
+// the ringing, the damping forces average out, and the translation survives while the
+// ringing is still damped. Ringing speeds are ~1e-3 of V, so an unbalanced brake of even a
+// few per cent of the absolute-frame one would show.
+static void expect_translation_survives(Frame frame, const char* name) {
+  const Outcome o = translate_cluster(0.7, 0.0, kSteps, frame);
   const Outcome free = translate_cluster(0.0, 0.0, kSteps);
-  const double p = o.mass * kV.norm();
-  const double loss = (o.p0.x() - o.p1.x()) / p;
-  report("fraction of the translation momentum lost, moving frame", loss, 0.0);
-  report("ringing KE, moving-frame local damping / no damping", o.ke_internal1 / free.ke_internal1, 0.0);
-  // ringing speeds are ~1e-3 of V, so an unbalanced brake of even a few per cent of the
-  // absolute-frame one would show here
+  const double loss = (o.p0.x() - o.p1.x()) / (o.mass * kV.norm());
+  report((std::string("fraction of the translation momentum lost, ") + name).c_str(), loss, 0.0);
+  report((std::string("ringing KE / no damping, ") + name).c_str(), o.ke_internal1 / free.ke_internal1, 0.0);
   EXPECT_LT(std::abs(loss), 1e-3);
   EXPECT_LT(o.ke_internal1, 0.1 * free.ke_internal1);
+}
+
+// The frame told V (what shear.damping_frame = box_halves does for the upper half).
+TEST(Damping, LocalDampingInTheMovingFrameDoesNotBrake) { expect_translation_survives(Frame::moving, "moving frame"); }
+
+// The layers frame measures V itself: each layer's mean velocity is the cluster's.
+TEST(Damping, LocalDampingInTheLayersFrameDoesNotBrake) { expect_translation_survives(Frame::layers, "layers frame"); }
+
+// measure_layers: mass-weighted mean velocity and inertia-weighted mean spin per layer,
+// fixed particles left out, layers up to the highest centre; reference() reads them.
+TEST(Damping, LayerMeansAreTheMassAndInertiaWeightedMeans) {
+  Particles P;
+  auto add = [&](double z, double r, const Vec3& v, const Vec3& w, bool fixed = false) {
+    ParticleInit p;
+    p.radius = r;
+    p.density = kRho;
+    p.position = Vec3(0.01, 0.0, z);
+    p.velocity = v;
+    p.spin = w;
+    p.fixed = fixed;
+    P.add(p);
+  };
+  add(0.001, 1e-3, Vec3(1, 0, 0), Vec3(0, 10, 0));             // layer 0
+  add(0.004, 2e-3, Vec3(0, 1, 0), Vec3(0, 0, 0));              // layer 0, 8x the mass, 32x the inertia
+  add(0.002, 1e-3, Vec3(9, 9, 9), Vec3(9, 9, 9), true);        // layer 0, fixed: left out
+  add(0.012, 1e-3, Vec3(0, 0, -2), Vec3(4, 0, 0));             // layer 2; layer 1 empty
+  DampingFrame f;
+  f.kind = DampingFrame::Kind::layers;
+  f.z0 = 0.0;
+  f.dz = 0.005;
+  f.measure_layers(P);
+  ASSERT_EQ(f.v_layer.size(), 3u);
+  EXPECT_NEAR((f.v_layer[0] - Vec3(1.0 / 9.0, 8.0 / 9.0, 0)).norm(), 0.0, 1e-15);
+  EXPECT_NEAR((f.w_layer[0] - Vec3(0, 10.0 / 33.0, 0)).norm(), 0.0, 1e-14);
+  EXPECT_EQ(f.v_layer[1], Vec3::Zero());
+  EXPECT_EQ(f.v_layer[2], Vec3(0, 0, -2));
+  EXPECT_EQ(f.spin_reference(Vec3(0, 0, 0.013)), Vec3(4, 0, 0));
+  EXPECT_EQ(f.reference(Vec3(0, 0, -0.5)), f.v_layer[0]);  // below the floor: layer 0
+  EXPECT_EQ(f.reference(Vec3(0, 0, 0.5)), f.v_layer[2]);   // above the top: the last layer
+  DampingFrame halves;
+  halves.kind = DampingFrame::Kind::box_halves;
+  halves.z_split = 0.006;
+  halves.v_above = Vec3(0.2, 0, 0);
+  EXPECT_EQ(halves.reference(Vec3(0, 0, 0.007)), Vec3(0.2, 0, 0));
+  EXPECT_EQ(halves.reference(Vec3(0, 0, 0.005)), Vec3::Zero());
+  EXPECT_EQ(halves.spin_reference(Vec3(0, 0, 0.007)), Vec3::Zero());
 }
 
 // The work local damping does is reported per step (series `damping_work`, docs/hdf5.md)

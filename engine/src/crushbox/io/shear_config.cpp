@@ -273,14 +273,18 @@ const std::vector<Section>& sections() {
           {"local_damping", CB_FIELD(shear_local_damping), kNone, def(0.7), in_co(0, 1), S::spec,
            "PFC local damping α while shearing (`dynamics.local_damping` is the preparation's; why: docs/shear.md)"},
           {"damping_frame",
-           CB_CHOICE(shear_damping_frame, (std::vector<const char*>{"box_halves", "absolute"}),
+           CB_CHOICE(shear_damping_frame, (std::vector<const char*>{"box_halves", "absolute", "layers"}),
                      (std::vector<const char*>{
                          "local damping on velocities relative to the box half holding the particle",
-                         "PFC: on absolute velocities"})),
+                         "PFC: on absolute velocities",
+                         "on velocity and spin relative to the means of the particle's horizontal layer"})),
            kNone, {0.0, "`box_halves`"}, {}, S::decided,
            "(departs from docs/spec.md §2.1) `box_halves`: local damping acts on the velocity relative to the box half "
            "that holds the particle's centre; `absolute` is PFC's form, which drags the translating upper half "
-           "(\"Damping while shearing\")"},
+           "(\"Damping while shearing\"); `layers`: relative to the measured mean flow of the particle's layer "
+           "(shear.damping_layer_mm), which leaves the shear band's mean flow undamped (docs/protocol.md §4)"},
+          {"damping_layer_mm", CB_FIELD(shear_damping_layer), kMm, def(5.0), gt(0), S::decided,
+           "layer thickness of `damping_frame: layers` (one mean diameter of the paper's specimen)"},
           {"contact_damping_ratio", CB_FIELD(shear_contact_damping), kNone, def(0.0),
            in_co(0, 1, " (fraction of critical damping)"), S::decided,
            "contact dashpots (fraction of critical damping, normal and tangential) while shearing; 0 = none"}}});

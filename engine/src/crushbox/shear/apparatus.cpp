@@ -133,9 +133,13 @@ void Apparatus::apply_stage_params() {
   DampingFrame& fr = sim.params.damping_frame;
   fr = DampingFrame{};
   if (shearing && cfg.shear_damping_frame == ShearDampingFrame::box_halves) {
-    fr.split = true;
+    fr.kind = DampingFrame::Kind::box_halves;
     fr.z_split = 0.5 * cfg.box_height;  // the gap between the halves
     fr.v_above = Vec3(cfg.shear_velocity, 0, 0);
+  } else if (shearing && cfg.shear_damping_frame == ShearDampingFrame::layers) {
+    fr.kind = DampingFrame::Kind::layers;
+    fr.dz = cfg.shear_damping_layer;
+    fr.measure_layers(sim.particles);
   }
   sim.init();
 }
@@ -305,7 +309,9 @@ void Apparatus::advance(bool record) {
       const double v = shear_velocity_at(sim.step_count() + 1 - shear_start_step);
       for (int w : {kUpperXm, kUpperXp, kFlapUpper}) sim.walls[w].velocity = Vec3(v, 0, 0);
       platen.velocity = Vec3(v, 0, servo_velocity());
-      if (sim.params.damping_frame.split) sim.params.damping_frame.v_above = Vec3(v, 0, 0);
+      DampingFrame& fr = sim.params.damping_frame;
+      if (fr.kind == DampingFrame::Kind::box_halves) fr.v_above = Vec3(v, 0, 0);
+      if (fr.kind == DampingFrame::Kind::layers) fr.measure_layers(sim.particles);
       break;
     }
     default:

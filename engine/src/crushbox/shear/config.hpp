@@ -22,6 +22,7 @@ struct SieveRow {
 enum class ShearDampingFrame {
   box_halves,  // relative to the box half that holds the particle's centre
   absolute,    // PFC's form: absolute velocities
+  layers,      // relative to the mean velocity and spin of the particle's horizontal layer
 };
 
 struct ShearConfig {
@@ -53,6 +54,7 @@ struct ShearConfig {
   // velocities only.
   double shear_local_damping = 0;      // α during shear [-]
   ShearDampingFrame shear_damping_frame = ShearDampingFrame::box_halves;
+  double shear_damping_layer = 0;      // layer thickness of the `layers` frame [m]
   double shear_contact_damping = 0;    // contact dashpot during shear, fraction of critical [-]
   double gravity = 0;                  // [m/s²], along −z
   double dt_safety = 0;                // [-]
