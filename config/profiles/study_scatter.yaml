@@ -125,7 +125,10 @@ variants:
     groups: [q5.50]
     shear: {velocity_mm_s: 400, local_damping: 0.3}
     crushing: {growth_ms: 4.5}
+  v50a03:
+    groups: [unbreakable]
+    shear: {velocity_mm_s: 50, local_damping: 0.3}
 compare: [[start0, start05], [ensemble, v400], [ensemble, g45], [g45, v100], [g45, a01], [a01, v400a01],
           [a01b, v400a01b], [a01b15, a01b], [v100a01b, a01b], [a01, a03], [a01b, a03b], [a03, v400a03], [v100a03b, a03b],
           [a03, a03lay], [a01, a03lay], [a03lay, v400a03lay], [a03b, a03blay], [a01b, a03blay], [v100a03blay, a03blay],
-          [v100a03, a03], [a03b, v400a03b]]
+          [v100a03, a03], [a03b, v400a03b], [v50a03, v100a03]]
