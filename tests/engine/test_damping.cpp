@@ -178,6 +178,10 @@ TEST(Damping, LayerMeansAreTheMassAndInertiaWeightedMeans) {
   EXPECT_EQ(f.spin_reference(Vec3(0, 0, 0.013)), Vec3(4, 0, 0));
   EXPECT_EQ(f.reference(Vec3(0, 0, -0.5)), f.v_layer[0]);  // below the floor: layer 0
   EXPECT_EQ(f.reference(Vec3(0, 0, 0.5)), f.v_layer[2]);   // above the top: the last layer
+  add(1e9, 1e-3, Vec3(0, 0, 1), Vec3::Zero());                 // thrown out: one top layer, not 2e11
+  f.measure_layers(P);
+  EXPECT_EQ(f.v_layer.size(), static_cast<std::size_t>(DampingFrame::kMaxLayers));
+  EXPECT_EQ(f.reference(Vec3(0, 0, 2e9)), Vec3(0, 0, 1));
   DampingFrame halves;
   halves.kind = DampingFrame::Kind::box_halves;
   halves.z_split = 0.006;

@@ -32,6 +32,7 @@ struct DampingFrame {
   double dz = 0.0;                   // layers: thickness [m]
   std::vector<Vec3> v_layer;         // layers: mass-weighted mean velocity [m/s]
   std::vector<Vec3> w_layer;         // layers: inertia-weighted mean spin [rad/s]
+  static constexpr double kMaxLayers = 4096;
 
   std::size_t layer_of(double z) const {  // after measure_layers
     const double k = std::floor((z - z0) / dz);
@@ -49,7 +50,7 @@ struct DampingFrame {
     return kind == Kind::layers ? w_layer[layer_of(x.z())] : Vec3::Zero();
   }
   // layers: v̄ and ω̄ of each layer from the free particles, summed in index order (the same
-  // bytes on any thread count); the layers cover the particles' extent in z.
+  // bytes on any thread count); the layers cover the particles' extent in z, at most kMaxLayers.
   void measure_layers(const Particles& P);
 };
 
