@@ -128,7 +128,15 @@ variants:
   v50a03:
     groups: [unbreakable]
     shear: {velocity_mm_s: 50, local_damping: 0.3}
+# Contact dashpots instead of local damping, a screen (docs/protocol.md, section 4, "Contact
+# dashpots, a screen"): the unbreakable rate test at 0.2 of critical damping and alpha = 0.
+  cd02:
+    groups: [unbreakable]
+    shear: {local_damping: 0.0, contact_damping_ratio: 0.2}
+  v400cd02:
+    groups: [unbreakable]
+    shear: {velocity_mm_s: 400, local_damping: 0.0, contact_damping_ratio: 0.2}
 compare: [[start0, start05], [ensemble, v400], [ensemble, g45], [g45, v100], [g45, a01], [a01, v400a01],
           [a01b, v400a01b], [a01b15, a01b], [v100a01b, a01b], [a01, a03], [a01b, a03b], [a03, v400a03], [v100a03b, a03b],
           [a03, a03lay], [a01, a03lay], [a03lay, v400a03lay], [a03b, a03blay], [a01b, a03blay], [v100a03blay, a03blay],
-          [v100a03, a03], [a03b, v400a03b], [v50a03, v100a03]]
+          [v100a03, a03], [a03b, v400a03b], [v50a03, v100a03], [cd02, v400cd02]]
