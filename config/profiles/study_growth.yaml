@@ -69,6 +69,8 @@ variants:
   a03g135:
     shear: {local_damping: 0.3}
     crushing: {growth_ms: 13.5}
+# q0 = 3.0 MPa at 40.5 ms, with contact dashpots instead of local damping, and in the layers
+# damping frame (docs/protocol.md, sections 3 and 4).
   a03g405:
     groups: [q3.00]
     shear: {local_damping: 0.3}

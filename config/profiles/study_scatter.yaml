@@ -99,7 +99,7 @@ variants:
   a01b15:
     groups: [q5.50]
     shear: {local_damping: 0.1}
-# Local damping in the layers frame (docs/protocol.md, section 4, "The damping frame"): the
+# Local damping in the layers frame (docs/protocol.md, section 4, "The damping frame is not the cause"): the
 # rate tests of a03 / v400a03 and a03b / v100a03b again, damped about each layer's mean flow.
   a03lay:
     groups: [unbreakable]
@@ -129,7 +129,7 @@ variants:
     groups: [unbreakable]
     shear: {velocity_mm_s: 50, local_damping: 0.3}
 # Contact dashpots instead of local damping, a screen (docs/protocol.md, section 4, "Contact
-# dashpots, a screen"): the unbreakable rate test at 0.2 of critical damping and alpha = 0.
+# dashpots instead of local damping, a screen"): the unbreakable rate test at 0.2 of critical damping and alpha = 0.
   cd02:
     groups: [unbreakable]
     shear: {local_damping: 0.0, contact_damping_ratio: 0.2}

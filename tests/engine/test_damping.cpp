@@ -180,7 +180,7 @@ TEST(Damping, LayerMeansAreTheMassAndInertiaWeightedMeans) {
   EXPECT_EQ(f.reference(Vec3(0, 0, 0.5)), f.v_layer[2]);   // above the top: the last layer
   add(1e9, 1e-3, Vec3(0, 0, 1), Vec3::Zero());                 // thrown out: one top layer, not 2e11
   f.measure_layers(P);
-  EXPECT_EQ(f.v_layer.size(), static_cast<std::size_t>(DampingFrame::kMaxLayers));
+  EXPECT_EQ(f.v_layer.size(), DampingFrame::kMaxLayers);
   EXPECT_EQ(f.reference(Vec3(0, 0, 2e9)), Vec3(0, 0, 1));
   DampingFrame halves;
   halves.kind = DampingFrame::Kind::box_halves;

@@ -52,7 +52,7 @@ void DampingFrame::measure_layers(const Particles& P) {
   double zmax = z0;
   for (std::size_t i = 0; i < n; ++i) zmax = std::max(zmax, P.x[i].z());
   // a grain thrown far out must not allocate a layer per dz up to it: the top layer takes it
-  const auto count = static_cast<std::size_t>(std::min(std::floor((zmax - z0) / dz), kMaxLayers - 1.0)) + 1;
+  const auto count = static_cast<std::size_t>(std::min(std::floor((zmax - z0) / dz), static_cast<double>(kMaxLayers - 1))) + 1;
   v_layer.assign(count, Vec3::Zero());
   w_layer.assign(count, Vec3::Zero());
   std::vector<double> m(count, 0.0), inertia(count, 0.0);

@@ -32,7 +32,7 @@ struct DampingFrame {
   double dz = 0.0;                   // layers: thickness [m]
   std::vector<Vec3> v_layer;         // layers: mass-weighted mean velocity [m/s]
   std::vector<Vec3> w_layer;         // layers: inertia-weighted mean spin [rad/s]
-  static constexpr double kMaxLayers = 4096;
+  static constexpr std::size_t kMaxLayers = 4096;
 
   std::size_t layer_of(double z) const {  // after measure_layers
     const double k = std::floor((z - z0) / dz);
