@@ -105,12 +105,23 @@ variants:
     shear: {local_damping: 0.1, displacement_mm: 4.0}
     crushing: {growth_ms: 13.5, d_lim_mm: 1.0}
     output: {snapshots_mm: [0, 2.0, 4.0]}
+# Damping only where crushes release energy (docs/protocol.md, section 4, "Damping where the
+# crushes are"): no local damping in the bulk, alpha = 0.7 on the growing children and their
+# listed neighbours (shear.crush_damping); its growth convergence.
+  z07g45:
+    shear: {local_damping: 0.0, crush_damping: 0.7}
+    crushing: {growth_ms: 4.5}
+  z07g135:
+    shear: {local_damping: 0.0, crush_damping: 0.7}
+    crushing: {growth_ms: 13.5}
 compare: [[ensemble, g05], [ensemble, g45], [ensemble, g135], [g45, g135], [p2g15, p2g05], [p2g15, p2g45],
           [ensemble, p2g15], [g45, p2g15], [a01g15, a01g45], [a01g45, a01g135], [a03g45, a03g15],
-          [a03g45, a03g135], [a03g45, a03g45lay], [a03g135, a03g405], [a03g45, cd02g45]]
+          [a03g45, a03g135], [a03g45, a03g45lay], [a03g135, a03g405], [a03g45, cd02g45],
+          [z07g45, z07g135], [a03g45, z07g45]]
 series:
   growth: {g05: growth 0.5 ms, ensemble: growth 1.5 ms, g45: growth 4.5 ms, g135: growth 13.5 ms}
   pause2: {p2g05: growth 0.5 ms pause 2, p2g15: growth 1.5 ms pause 2, p2g45: growth 4.5 ms pause 2}
   a01growth: {a01g15: growth 1.5 ms, a01g45: growth 4.5 ms, a01g135: growth 13.5 ms}
   cascade: {c15: growth 1.5 ms, c45: growth 4.5 ms, c135: growth 13.5 ms}
   a03growth: {a03g15: growth 1.5 ms, a03g45: growth 4.5 ms, a03g135: growth 13.5 ms}
+  z07growth: {z07g45: growth 4.5 ms, z07g135: growth 13.5 ms}

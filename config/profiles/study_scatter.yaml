@@ -136,7 +136,28 @@ variants:
   v400cd02:
     groups: [unbreakable]
     shear: {velocity_mm_s: 400, local_damping: 0.0, contact_damping_ratio: 0.2}
+# Damping only where crushes release energy (docs/protocol.md, section 4, "Damping where the
+# crushes are"): no local damping in the bulk; the growing children and their listed
+# neighbours at alpha = 0.7 (shear.crush_damping). The rate tests of both groups.
+  a00:
+    groups: [unbreakable]
+    shear: {local_damping: 0.0}
+  v100a00:
+    groups: [unbreakable]
+    shear: {velocity_mm_s: 100, local_damping: 0.0}
+  v400a00:
+    groups: [unbreakable]
+    shear: {velocity_mm_s: 400, local_damping: 0.0}
+  z07b:
+    groups: [q5.50]
+    shear: {local_damping: 0.0, crush_damping: 0.7}
+    crushing: {growth_ms: 4.5}
+  v100z07b:
+    groups: [q5.50]
+    shear: {velocity_mm_s: 100, local_damping: 0.0, crush_damping: 0.7}
+    crushing: {growth_ms: 4.5}
 compare: [[start0, start05], [ensemble, v400], [ensemble, g45], [g45, v100], [g45, a01], [a01, v400a01],
           [a01b, v400a01b], [a01b15, a01b], [v100a01b, a01b], [a01, a03], [a01b, a03b], [a03, v400a03], [v100a03b, a03b],
           [a03, a03lay], [a01, a03lay], [a03lay, v400a03lay], [a03b, a03blay], [a01b, a03blay], [v100a03blay, a03blay],
-          [v100a03, a03], [a03b, v400a03b], [v50a03, v100a03], [cd02, v400cd02]]
+          [v100a03, a03], [a03b, v400a03b], [v50a03, v100a03], [cd02, v400cd02],
+          [v100a00, a00], [a00, v400a00], [a03, a00], [v100z07b, z07b], [a03b, z07b]]

@@ -236,3 +236,56 @@ TEST(Damping, DampingWorkClosesTheEnergyBalanceOfAFallingSphere) {
   EXPECT_LT(w_d_up, 0.0);  // rising: damping takes energy as well
   EXPECT_LT(w_d, 0.0);
 }
+
+// The damping zone (shear.crush_damping): the seeds (by id) and the particles listed as
+// their neighbours are damped with the zone's α, every other particle with the bulk α.
+// Three spheres fall freely: a seed, a sphere 0.2 mm from it (inside the skin, so listed,
+// not touching) and one 50 mm away. While falling, F_d = α·m·g against the motion, so the
+// velocity gained is (1 − α)·g·t: 0.7 of the free fall's in the zone, 1 outside.
+TEST(Damping, TheZoneDampsItsSeedAndListedNeighboursOnly) {
+  one_thread();
+  Simulation s;
+  s.params.contact.kn = s.params.contact.ks = 5.5e8;
+  s.params.local_damping = 0.0;
+  s.params.zone_damping = 0.3;
+  s.params.gravity = Vec3(0.0, 0.0, -9.81);
+  s.domain.lo0 = Vec3::Constant(-1.0);
+  s.domain.hi0 = Vec3::Constant(1.0);
+  ParticleInit p;
+  p.radius = kR;
+  p.density = kRho;
+  const ParticleId seed = s.particles.add(p);
+  p.position = Vec3(2.0 * kR + 2e-4, 0.0, 0.0);
+  s.particles.add(p);
+  p.position = Vec3(0.05, 0.0, 0.0);
+  s.particles.add(p);
+  s.params.zone_seeds = {seed};
+  s.params.dt = 1e-4;
+  s.init();
+  // slots may be reordered by a rebuild: the spheres are followed by id (0 seed, 1, 2)
+  auto vz = [&](ParticleId id) { return s.particles.v[static_cast<std::size_t>(s.particles.index_of(id))].z(); };
+  s.step();  // from rest: sign(v) = 0, no damping anywhere
+  const double v1[3] = {vz(0), vz(1), vz(2)};
+  const int n = 500;
+  double w_d = 0.0;
+  for (int k = 0; k < n; ++k) {
+    s.step();
+    w_d += s.last_damping_work();
+  }
+  const double free_gain = -9.81 * s.params.dt * n;
+  const double seed_gain = (vz(0) - v1[0]) / free_gain, near_gain = (vz(1) - v1[1]) / free_gain,
+               far_gain = (vz(2) - v1[2]) / free_gain;
+  report("seed: gain / free fall", seed_gain, 0.7);
+  report("listed neighbour: gain / free fall", near_gain, 0.7);
+  report("far sphere: gain / free fall", far_gain, 1.0);
+  EXPECT_NEAR(seed_gain, 0.7, 1e-12);
+  EXPECT_NEAR(near_gain, 0.7, 1e-12);
+  EXPECT_NEAR(far_gain, 1.0, 1e-12);
+  EXPECT_LT(w_d, 0.0);
+  // an empty zone: bulk α everywhere, so no damping at all here
+  s.params.zone_seeds.clear();
+  const double vc = vz(0);
+  s.step();
+  EXPECT_NEAR(vz(0) - vc, -9.81 * s.params.dt, 1e-15);
+  EXPECT_EQ(s.last_damping_work(), 0.0);
+}

@@ -8,17 +8,20 @@ namespace {
 inline int sign_component(double x) { return (x > 0.0) - (x < 0.0); }
 }  // namespace
 
-void Integrator::step(Particles& P, std::vector<Wall>& walls, double dt, const Vec3& gravity, double alpha,
-                      const DampingFrame& frame_in, bool parallel) {
+void Integrator::step(Particles& P, std::vector<Wall>& walls, double dt, const Vec3& gravity, double alpha_bulk,
+                      const DampingFrame& frame_in, bool parallel, const std::vector<std::uint8_t>& zone,
+                      double zone_alpha) {
   const std::size_t n = P.size();
   const Vec3 g = gravity;
   const DampingFrame& frame = frame_in;
-  damping_w_.assign(alpha > 0.0 ? n : 0, 0.0);
+  const bool has_zone = zone.size() == n && zone_alpha != alpha_bulk;
+  damping_w_.assign(alpha_bulk > 0.0 || (has_zone && zone_alpha > 0.0) ? n : 0, 0.0);
 #pragma omp parallel for schedule(static) if (parallel)
   for (std::size_t i = 0; i < n; ++i) {
     if (P.fixed[i]) continue;
     Vec3 f = P.f[i] + P.m[i] * g;  // gravity on the physical mass
     Vec3 t = P.t[i];
+    const double alpha = has_zone && zone[i] ? zone_alpha : alpha_bulk;
     if (alpha > 0.0) {
       // PFC local damping: F_d = −α·|F_k|·sign(v_k − v_ref,k), per component, v_ref and
       // ω_ref of the damping frame (zero unless it is box_halves or layers)

@@ -4,6 +4,7 @@
 #pragma once
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <vector>
 
 #include "crushbox/core/particles.hpp"
@@ -58,8 +59,10 @@ class Integrator {
  public:
   // One step of length dt [s] on the particles' forces and torques, with gravity g [m/s²]
   // on the physical masses and local damping α [-] in `frame`; fixed particles stay.
+  // Slots with zone[k] != 0 are damped with zone_alpha instead (`zone` empty: none).
   void step(Particles& P, std::vector<Wall>& walls, double dt, const Vec3& gravity, double alpha,
-            const DampingFrame& frame, bool parallel);
+            const DampingFrame& frame, bool parallel, const std::vector<std::uint8_t>& zone = {},
+            double zone_alpha = 0.0);
   // Work done by local damping in the last step [J] (Simulation::last_damping_work).
   double damping_work() const { return damping_work_; }
 

@@ -155,10 +155,33 @@ void Simulation::step() {
   gather();
   recorded_ = record;
   record_next_ = false;
+  mark_zone();
   integrator_.step(particles, walls, params.dt, params.gravity, params.local_damping, params.damping_frame,
-                   parallel_);
+                   parallel_, zone_, params.zone_damping);
   ++steps_;
   time_ = static_cast<double>(steps_) * params.dt;
+}
+
+// Seeds by id, then every particle listed with a seed (pairs within the skin); serial, in
+// list order, so the zone does not depend on the thread count.
+void Simulation::mark_zone() {
+  if (params.zone_seeds.empty() || params.zone_damping == params.local_damping) {
+    zone_.clear();
+    return;
+  }
+  const std::size_t n = particles.size();
+  zone_.assign(n, 0);
+  for (ParticleId id : params.zone_seeds) {
+    const std::int64_t k = particles.index_of(id);
+    if (k >= 0) zone_[static_cast<std::size_t>(k)] = 2;
+  }
+  for (const NeighbourList::Pairs* L : {&list_.direct(), &list_.cross()}) {
+    for (std::size_t p = 0; p < L->size(); ++p) {
+      const std::uint32_t i = L->i[p], j = L->j[p];
+      if (zone_[i] == 2 && zone_[j] == 0) zone_[j] = 1;
+      if (zone_[j] == 2 && zone_[i] == 0) zone_[i] = 1;
+    }
+  }
 }
 
 // ---------------------------------------------------------------- observables

@@ -30,6 +30,11 @@ struct SimulationParams {
   Vec3 gravity = Vec3::Zero();    // [m/s²]
   double local_damping = 0.0;     // PFC local damping α [-], applied to forces and moments
   DampingFrame damping_frame;     // velocities local damping is measured against
+  // The damping zone: the seed particles (ids; crushing: the growing children) and the
+  // particles listed as their neighbours are damped with zone_damping instead of
+  // local_damping, so that the energy a growth releases is taken where it is released.
+  double zone_damping = 0.0;            // α [-] in the zone
+  std::vector<ParticleId> zone_seeds;   // ids; empty: no zone
   double dt = 0.0;                // time step [s]
   double skin = 0.0;              // neighbour skin [m]; 0 = 0.1 × smallest diameter at init
   bool sort_on_rebuild = true;    // reorder particles by cell at each rebuild (locality)
@@ -124,6 +129,7 @@ class Simulation {
   void archive_history();
   void wrap_periodic();
   void gather();
+  void mark_zone();
   bool needs_rebuild() const;
 
   NeighbourList list_;
@@ -131,6 +137,7 @@ class Simulation {
   PairForces pairs_;
   WallContacts wall_contacts_;
   Integrator integrator_;
+  std::vector<std::uint8_t> zone_;  // by slot: 1 in the damping zone (mark_zone)
 
   bool parallel_ = true;  // params.min_parallel_particles reached at the last list update
   double time_ = 0.0;     // [s]

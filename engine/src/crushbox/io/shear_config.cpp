@@ -272,6 +272,11 @@ const std::vector<Section>& sections() {
            S::decided, "flaps over the opening; part of the walls since `prepare`, so the state file fixes it"},
           {"local_damping", CB_FIELD(shear_local_damping), kNone, def(0.7), in_co(0, 1), S::spec,
            "PFC local damping α while shearing (`dynamics.local_damping` is the preparation's; why: docs/shear.md)"},
+          {"crush_damping", CB_FIELD(shear_crush_damping), kNone,
+           {0.0, "`shear.local_damping`", nullptr, [](const ShearConfig& c) { return c.shear_local_damping; }},
+           in_co(0, 1), S::decided,
+           "(issue 16) local damping α of the crushing zone while shearing: the growing children and every "
+           "particle listed as their neighbour; elsewhere `shear.local_damping` acts (why: docs/protocol.md §4)"},
           {"damping_frame",
            CB_CHOICE(shear_damping_frame, (std::vector<const char*>{"box_halves", "absolute", "layers"}),
                      (std::vector<const char*>{

@@ -129,6 +129,7 @@ void Apparatus::apply_stage_params() {
   sim.params.contact.mu_roll = stage == Stage::compress ? cfg.compress_rolling_friction : cfg.contact.mu_roll;
   const bool shearing = stage == Stage::shear || stage == Stage::done;
   sim.params.local_damping = shearing ? cfg.shear_local_damping : cfg.local_damping;
+  sim.params.zone_damping = shearing ? cfg.shear_crush_damping : sim.params.local_damping;
   sim.params.contact.beta_n = sim.params.contact.beta_s = shearing ? cfg.shear_contact_damping : 0.0;
   DampingFrame& fr = sim.params.damping_frame;
   fr = DampingFrame{};
@@ -322,6 +323,10 @@ void Apparatus::advance(bool record) {
   if (crushing && fragmentation.crush_and_grow(sim, displacement()) > 0) {
     const auto n = fragmentation.counts_by_generation();
     std::copy(n.begin(), n.end(), crush);
+  }
+  if (crushing) {  // the damping zone follows the growing children
+    sim.params.zone_seeds.clear();
+    for (const GrowingChild& c : fragmentation.growing) sim.params.zone_seeds.push_back(c.id);
   }
   if (record) sim.record_next_step();
   sim.step();

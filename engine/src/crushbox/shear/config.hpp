@@ -53,6 +53,7 @@ struct ShearConfig {
   // velocities and drags the translating upper half; a contact dashpot acts on relative
   // velocities only.
   double shear_local_damping = 0;      // α during shear [-]
+  double shear_crush_damping = 0;      // α on growing children and their listed neighbours [-]
   ShearDampingFrame shear_damping_frame = ShearDampingFrame::box_halves;
   double shear_damping_layer = 0;      // layer thickness of the `layers` frame [m]
   double shear_contact_damping = 0;    // contact dashpot during shear, fraction of critical [-]
