@@ -196,18 +196,27 @@ TEST(Damping, LayerMeansAreTheMassAndInertiaWeightedMeans) {
 // free fall has F = m·g and F_d = −α·m·|g| against its motion, so once it falls the
 // damping work is exactly −α times the work of gravity, and with the step's mid
 // velocities the leapfrog's kinetic energy balance ΔKE = W_gravity + W_damping is exact.
-TEST(Damping, DampingWorkClosesTheEnergyBalanceOfAFallingSphere) {
+// Spheres falling in a 2 m box under gravity, with local damping α and no contacts yet.
+static void falling_box(Simulation& s, double alpha) {
   one_thread();
-  Simulation s;
   s.params.contact.kn = s.params.contact.ks = 5.5e8;
-  const double alpha = 0.3;
   s.params.local_damping = alpha;
   s.params.gravity = Vec3(0.0, 0.0, -9.81);
   s.domain.lo0 = Vec3::Constant(-1.0);
   s.domain.hi0 = Vec3::Constant(1.0);
+}
+static ParticleInit sphere() {
   ParticleInit p;
   p.radius = kR;
   p.density = kRho;
+  return p;
+}
+
+TEST(Damping, DampingWorkClosesTheEnergyBalanceOfAFallingSphere) {
+  Simulation s;
+  const double alpha = 0.3;
+  falling_box(s, alpha);
+  ParticleInit p = sphere();
   p.velocity = Vec3(0.0, 0.0, 0.2);  // thrown up: damping opposes gravity first, then aids it
   s.particles.add(p);
   s.params.dt = 1e-4;
@@ -243,17 +252,10 @@ TEST(Damping, DampingWorkClosesTheEnergyBalanceOfAFallingSphere) {
 // not touching) and one 50 mm away. While falling, F_d = α·m·g against the motion, so the
 // velocity gained is (1 − α)·g·t: 0.7 of the free fall's in the zone, 1 outside.
 TEST(Damping, TheZoneDampsItsSeedAndListedNeighboursOnly) {
-  one_thread();
   Simulation s;
-  s.params.contact.kn = s.params.contact.ks = 5.5e8;
-  s.params.local_damping = 0.0;
+  falling_box(s, 0.0);
   s.params.zone_damping = 0.3;
-  s.params.gravity = Vec3(0.0, 0.0, -9.81);
-  s.domain.lo0 = Vec3::Constant(-1.0);
-  s.domain.hi0 = Vec3::Constant(1.0);
-  ParticleInit p;
-  p.radius = kR;
-  p.density = kRho;
+  ParticleInit p = sphere();
   const ParticleId seed = s.particles.add(p);
   p.position = Vec3(2.0 * kR + 2e-4, 0.0, 0.0);
   s.particles.add(p);
