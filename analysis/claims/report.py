@@ -120,6 +120,12 @@ def _rng(x, fmt="{:g}"):
     return fmt.format(lo) if lo == hi else f"{fmt.format(lo)}–{fmt.format(hi)}"
 
 
+def _zone(pr: dict) -> str:
+    """The crushing zone's damping where it is not the local damping (shear.crush_damping)."""
+    z = pr.get("crush_damping")
+    return f" (crushing zone {_rng(z)})" if z and z != pr.get("local_damping") else ""
+
+
 def render_md(report: dict, profile: str, commit: str) -> str:
     pr = report.get("protocol", {})
     ens = report.get("ensemble", {})
@@ -129,7 +135,7 @@ def render_md(report: dict, profile: str, commit: str) -> str:
     L = [f"# Claims of the paper, checked on profile `{profile}`", "",
          f"Commit `{commit}`. **Protocol:** shear velocity {_rng(pr.get('shear_velocity_mm_s'))} mm/s, inertial "
          f"number (median) {_rng(pr.get('inertial_number_median'), '{:.2g}')}, stiffness scale "
-         f"{_rng(pr.get('stiffness_scale'))}, local damping {_rng(pr.get('local_damping'))}, growth {growth}; seeds {', '.join(map(str, report.get('seeds', []))) or '–'}.",
+         f"{_rng(pr.get('stiffness_scale'))}, local damping {_rng(pr.get('local_damping'))}{_zone(pr)}, growth {growth}; seeds {', '.join(map(str, report.get('seeds', []))) or '–'}.",
          "",
          "Verdicts: " + ", ".join(f"{n} {v}" for v, n in report["counts"].items()) + ". A part passes when the "
          f"ensemble mean holds with a margin of t·SE (one-sided α = {ens.get('alpha')}, scatter measured over the "

@@ -154,7 +154,7 @@ def load_runs(manifest: dict, where: str) -> tuple[list[RunData], list[str]]:
 
 def protocol(runs: list[RunData]) -> dict:
     """What the claims page header states: velocity, inertial number, stiffness scale, local
-    damping and growth duration of the profile's runs (ranges over the runs; stiffness scale 1 when the
+    damping (and the crushing zone's, of the breakable runs) and growth duration of the profile's runs (ranges over the runs; stiffness scale 1 when the
     summaries do not carry it)."""
     def rng(xs):
         xs = [x for x in xs if x is not None]
@@ -164,6 +164,7 @@ def protocol(runs: list[RunData]) -> dict:
         "inertial_number_median": rng([(r.s.get("inertial_number") or {}).get("median") for r in runs]),
         "stiffness_scale": rng([r.s.get("stiffness_scale", 1.0) for r in runs]),
         "local_damping": rng([r.s.get("local_damping") for r in runs]),
+        "crush_damping": rng([r.s.get("crush_damping", r.s.get("local_damping")) for r in runs if r.breakable]),
         "growth_duration_s": rng([r.s.get("growth_duration_s") for r in runs if r.breakable]),
         "seeds": sorted({r.seed for r in runs}),
     }

@@ -28,7 +28,7 @@ scaling: {enabled: false}
 seeds: {enabled: false}
 vtk: {enabled: false}
 compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_growth/g45, g450],
-          [study_scatter/a01, a01], [study_scatter/a01b15, a01b]]
+          [study_scatter/a01, a01], [study_scatter/a01b15, a01b], [study_scatter/a00, a00]]
 
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
@@ -67,3 +67,8 @@ variants:
     groups: [q5.50]
     seeds: [2, 3]
     shear: {local_damping: 0.1}
+# No local damping in the bulk (docs/protocol.md, section 4, "Damping where the crushes are"):
+# the unbreakable side of the stiffness test at alpha = 0.
+  a00:
+    groups: [unbreakable]
+    shear: {local_damping: 0.0}

@@ -664,6 +664,7 @@ def test_cli_writes_one_row_per_claim_with_both_numbers(tmp_path):
     assert "**fail**" in c3 and "> 90 % uncrushed" in c3 and "15.0%" not in c3 and "0/3" in c3
     assert "figures/fig09_size_classes.png" in c3
     assert "Protocol:" in md and "stiffness scale 1" in md and "local damping 0.3," in md and "C3/C4 tension" in md
+    assert "crushing zone" not in md  # the zone's damping is the local damping here
     assert not list((tmp_path / "out").glob(".*tmp*"))
 
 
@@ -722,3 +723,10 @@ def test_a_profile_without_rate_runs_names_where_its_rate_test_is(tmp_path):
     mp.write_text(json.dumps(man))
     assert claims.main(["--manifest", str(mp), "--out-dir", str(tmp_path / "o2")]) == 0
     assert "it names no rate test of its protocol" in (tmp_path / "o2" / "claims.md").read_text()
+
+
+def test_the_protocol_line_states_a_crushing_zone_damped_apart_from_the_bulk():
+    from analysis.claims import report
+    assert report._zone({"local_damping": [0.0, 0.0], "crush_damping": [0.7, 0.7]}) == " (crushing zone 0.7)"
+    assert report._zone({"local_damping": [0.3, 0.3], "crush_damping": [0.3, 0.3]}) == ""
+    assert report._zone({"local_damping": [0.3, 0.3]}) == ""

@@ -105,3 +105,8 @@ def test_index_verdict_grid_one_row_per_claim_with_thumbnails(tmp_path):
     line = make_index.protocol_line(str(p))
     assert "1000 mm/s" in line and "0.01–0.02" in line and "stiffness scale 1" in line and "seeds 1, 2" in line
     assert "growth 3 ms" in line and "local damping 0.3," in line
+    # a crushing zone damped apart from the bulk (shear.crush_damping) is stated beside it
+    d = json.loads(p.read_text())
+    d["protocol"].update(local_damping=[0.0, 0.0], crush_damping=[0.7, 0.7])
+    p.write_text(json.dumps(d))
+    assert "local damping 0 (crushing zone 0.7), growth" in make_index.protocol_line(str(p))

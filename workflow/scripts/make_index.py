@@ -192,9 +192,11 @@ def protocol_line(claims_json: str | None) -> str:
         return fmt.format(x[0]) if x[0] == x[1] else f"{fmt.format(x[0])}–{fmt.format(x[1])}"
     gd = pr.get("growth_duration_s")
     growth = rng([v * 1e3 for v in gd], "{:.3g}") + " ms" if gd else "–"
+    z = pr.get("crush_damping")  # the crushing zone's α (shear.crush_damping) where it differs
+    zone = f" (crushing zone {rng(z)})" if z and z != pr.get("local_damping") else ""
     return (f'<p class="proto"><b>Protocol:</b> shear velocity {rng(pr.get("shear_velocity_mm_s"))} mm/s, '
             f'inertial number (median) {rng(pr.get("inertial_number_median"), "{:.2g}")}, stiffness scale '
-            f'{rng(pr.get("stiffness_scale"))}, local damping {rng(pr.get("local_damping"))}, '
+            f'{rng(pr.get("stiffness_scale"))}, local damping {rng(pr.get("local_damping"))}{zone}, '
             f'growth {html.escape(growth)}, seeds '
             f'{", ".join(map(str, pr.get("seeds", []))) or "–"}.</p>')
 
