@@ -28,7 +28,8 @@ scaling: {enabled: false}
 seeds: {enabled: false}
 vtk: {enabled: false}
 compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_growth/g45, g450],
-          [study_scatter/a01, a01], [study_scatter/a01b15, a01b], [study_scatter/a00, a00]]
+          [study_scatter/a01, a01], [study_scatter/a01b15, a01b], [study_scatter/a00, a00],
+          [study_scatter/z07b, z07b]]
 
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
@@ -72,3 +73,9 @@ variants:
   a00:
     groups: [unbreakable]
     shear: {local_damping: 0.0}
+# and the breakable side: q0 = 5.5 MPa with the crushing zone at 0.7, growth 4.5 ms as the
+# default profile's
+  z07b:
+    groups: [q5.50]
+    shear: {local_damping: 0.0, crush_damping: 0.7}
+    crushing: {growth_ms: 4.5}
