@@ -93,7 +93,7 @@ run_checks:
   # gated. Breakable runs are not gated on it: there damping also takes the energy the crushes
   # and the growth release, and the breakable group's own rate test stands in (the numbers:
   # docs/claims.md, "Run gating").
-  unbreakable_damping_work_fraction_max_by_local_damping: {0.1: 0.07, 0.3: 0.12}
+  unbreakable_damping_work_fraction_max_by_local_damping: {0.0: 0.0, 0.1: 0.07, 0.3: 0.12}
   # Originals crushed at the first step of shear (already above their strength before
   # shearing) at most the onset fraction: more, and the collective onset is decided by the
   # consolidation, not by the shear. It gates only the comparisons that read the onset: the
