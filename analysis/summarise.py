@@ -163,7 +163,8 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "local_damping": _f(r.config.get("shear", {}).get("local_damping")),
         # α of the crushing zone (growing children and their listed neighbours), which the
         # engine defaults to the local damping
-        "crush_damping": _f(r.config.get("shear", {}).get("crush_damping", r.config.get("shear", {}).get("local_damping"))),
+        "crush_damping": _f((r.config.get("shear") or {}).get("crush_damping",
+                                                              (r.config.get("shear") or {}).get("local_damping"))),
         # The protocol the claims page states: stiffness scale (1 where the engine has no such
         # key) and the children's growth duration, crushing.growth_ms (None in results of
         # before 2026-12-18, whose configs gave a step count).

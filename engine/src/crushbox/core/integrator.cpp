@@ -14,7 +14,7 @@ void Integrator::step(Particles& P, std::vector<Wall>& walls, double dt, const V
   const std::size_t n = P.size();
   const Vec3 g = gravity;
   const DampingFrame& frame = frame_in;
-  const bool has_zone = zone.size() == n && zone_alpha != alpha_bulk;
+  const bool has_zone = zone.size() == n;  // Simulation::mark_zone leaves it empty when there is none
   damping_w_.assign(alpha_bulk > 0.0 || (has_zone && zone_alpha > 0.0) ? n : 0, 0.0);
 #pragma omp parallel for schedule(static) if (parallel)
   for (std::size_t i = 0; i < n; ++i) {

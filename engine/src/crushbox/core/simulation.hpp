@@ -137,7 +137,7 @@ class Simulation {
   PairForces pairs_;
   WallContacts wall_contacts_;
   Integrator integrator_;
-  std::vector<std::uint8_t> zone_;  // by slot: 1 in the damping zone (mark_zone)
+  std::vector<std::uint8_t> zone_;  // by slot: 2 seed, 1 listed neighbour, 0 bulk; empty: no zone (mark_zone)
 
   bool parallel_ = true;  // params.min_parallel_particles reached at the last list update
   double time_ = 0.0;     // [s]
