@@ -29,7 +29,7 @@ seeds: {enabled: false}
 vtk: {enabled: false}
 compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_growth/g45, g450],
           [study_scatter/a01, a01], [study_scatter/a01b15, a01b], [study_scatter/a00, a00],
-          [study_scatter/z07b, z07b], [study_growth/z07g45, z07g450], [z07g450, v100z07g450]]
+          [study_scatter/z07b, z07b], [study_growth/z07g45, z07g450], [v100z07g450, z07g450]]
 
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
