@@ -169,6 +169,10 @@ def summarise(r: ShearResult, params: dict) -> dict:
         # key) and the children's growth duration, crushing.growth_ms (None in results of
         # before 2026-12-18, whose configs gave a step count).
         "stiffness_scale": _f((r.config.get("contact") or {}).get("stiffness_scale", 1.0)),
+        # the scale the specimen was prepared at, which a shear may soften (docs/shear.md,
+        # "Softening a prepared specimen"); the run's own in results of before 2026-12-24
+        "prepared_stiffness_scale": _f(r.attrs.get("prepared_stiffness_scale",
+                                                   (r.config.get("contact") or {}).get("stiffness_scale", 1.0))),
         "growth_duration_s": None if r.unbreakable or crushing.get("growth_ms") is None
         else _f(crushing["growth_ms"] * 1e-3),
         "box_width_m": r.box_width, "box_height_m": r.box_height,

@@ -104,6 +104,12 @@ def test_summary_numbers(tmp_path):
     assert cr["onset_fraction"] == 0.01 and cr["onset_originals"] == 1
     assert cr["first_event_displacement_m"] == pytest.approx(2e-3) and cr["first_step_events"] == 0
     assert s["stiffness_scale"] == 1.0 and s["inertial_number"]["median"] is not None
+    # a result without the engine's prepared_stiffness_scale was prepared at its own scale
+    assert s["prepared_stiffness_scale"] == 1.0
+    with h5py.File(res, "a") as f:
+        f.attrs["prepared_stiffness_scale"] = 2.0
+    assert summarise.main([str(res), "-o", str(out)]) == 0
+    assert json.loads(out.read_text())["prepared_stiffness_scale"] == 2.0
     # the growth duration is the config's crushing.growth_ms, whatever dt
     assert s["growth_duration_s"] == pytest.approx(7.5e-3) and "growth_steps" not in s
     assert cr["crushed_fraction"] == pytest.approx(2 / 8) and cr["crushed_twice_fraction"] == pytest.approx(1 / 8)

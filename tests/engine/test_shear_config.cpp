@@ -313,6 +313,28 @@ TEST(ShearConfig, StiffnessScaleSoftensTheContactAndLengthensTheStep) {
   EXPECT_NE(error_of("contact: {stiffness_scale: 2}\n").find("must be in (0, 1]"), std::string::npos);
 }
 
+// A shear may soften a specimen prepared stiffer (the springs: test_shear_run): the step becomes
+// the one a preparation at the run's scale takes; a run stiffer than its specimen is refused.
+TEST(ShearConfig, SofteningAPreparedSpecimenTakesTheSofterStep) {
+  shear::Apparatus stiff(parse_shear_config("seed: 3\n", "run.yaml").cfg);
+  stiff.generate_specimen();
+  shear::Apparatus soft(parse_shear_config("seed: 3\ncontact: {stiffness_scale: 0.1}\n", "run.yaml").cfg);
+  soft.generate_specimen();
+  const double dt_soft = soft.sim.params.dt;
+  soft.set_params(stiff.sim.params.dt, soft.sim.params.skin);  // as read from a state prepared at 1
+  soft.soften_prepared_contacts(1.0);
+  EXPECT_NEAR(soft.sim.params.dt / dt_soft, 1.0, 1e-12);
+  EXPECT_DOUBLE_EQ(soft.sim.params.contact.kn, 5.5e7);
+  EXPECT_EQ(soft.prepared_stiffness_scale, 1.0);
+  try {
+    soft.soften_prepared_contacts(0.05);
+    ADD_FAILURE() << "a shear stiffer than its specimen was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("contact.stiffness_scale: 0.1"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("stiffer than the 0.05"), std::string::npos) << e.what();
+  }
+}
+
 // The key table (`crushbox keys`) and the parser are one: every key the resolved config
 // holds is a row with a unit, a default, a source and a doc, and every row is resolved.
 TEST(ShearConfig, TheKeyTableListsEveryResolvedKey) {

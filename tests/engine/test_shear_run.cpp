@@ -152,6 +152,61 @@ TEST(ShearRun, KilledAndResumedEqualsUninterrupted) {
   EXPECT_EQ(static_cast<std::int64_t>(ev.rows()), events);
 }
 
+// The smoke specimen, prepared at the paper's stiffness, sheared at a tenth of it (docs/shear.md,
+// "Softening a prepared specimen"). Every spring keeps its deformation, so the first step's
+// axial stress is a tenth of the stiff run's; the servo then restores the target; the step is
+// sqrt(10) times the state's, and the result records the scale the specimen was prepared at.
+TEST(ShearRun, SofteningThePreparedSpecimenKeepsItsSprings) {
+  const Dir d("run_soften");
+  std::string smoke = read_bytes(source("config/test/smoke.yaml"));
+  const std::string shear = "displacement_mm: 0.5", shorter = "displacement_mm: 0.1";
+  ASSERT_NE(smoke.find(shear), std::string::npos);
+  smoke.replace(smoke.find(shear), shear.size(), shorter);
+  const std::string snaps = "snapshots_mm: [0, 0.25, 0.5]";
+  ASSERT_NE(smoke.find(snaps), std::string::npos);
+  smoke.replace(smoke.find(snaps), snaps.size(), "snapshots_mm: [0, 0.1]");
+  const std::string every = "series_every_mm: 0.05";
+  ASSERT_NE(smoke.find(every), std::string::npos);
+  smoke.replace(smoke.find(every), every.size(), "series_every_mm: 0.01");
+  std::ofstream(d / "stiff.yaml") << smoke;
+  std::ofstream(d / "soft.yaml") << smoke << "contact: {stiffness_scale: 0.1}\n";
+  for (const char* run : {"stiff", "soft"})
+    ASSERT_EQ(run_crushbox("shear '" + (d / (std::string(run) + ".yaml")) + "' --state '" + fixture("state.h5") +
+                           "' -o '" + (d / (std::string(run) + ".h5")) + "' --threads 1 --no-provenance",
+                       d / (std::string(run) + ".log")),
+              0)
+        << read_bytes(d / (std::string(run) + ".log"));
+  h5::File fs_ = h5::File::open(d / "stiff.h5"), fw = h5::File::open(d / "soft.h5");
+  const h5::Group& stiff = fs_.root();
+  const h5::Group& soft = fw.root();
+  EXPECT_NEAR(soft.attr_double("dt") / stiff.attr_double("dt"), std::sqrt(10.0), 1e-12);
+  EXPECT_EQ(soft.attr_double("prepared_stiffness_scale"), 1.0);
+  EXPECT_EQ(stiff.attr_double("prepared_stiffness_scale"), 1.0);
+  const auto s_stiff = stiff.group("series").read<double>("axial_stress").data;
+  const auto s_soft = soft.group("series").read<double>("axial_stress").data;
+  const double target = stiff.group("servo").attr_double("target_axial_stress");
+  std::printf("[measured] first-step axial stress: stiff %.4f, soft %.4f of the target; soft at the end %.4f\n",
+              s_stiff.front() / target, s_soft.front() / target, s_soft.back() / target);
+  EXPECT_NEAR(s_stiff.front() / target, 1.0, 0.05);
+  EXPECT_NEAR(s_soft.front() / s_stiff.front(), 0.1, 0.005);
+  EXPECT_NEAR(s_soft.back() / target, 1.0, 0.05);
+  // ... and so are the shear springs and the rolling springs of every contact (snapshot at u = 0)
+  auto sum_norm = [](const h5::Group& root, const char* what) {
+    const auto v = root.group("snapshots/000/contacts").read<double>(what);
+    double sum = 0.0;
+    for (std::size_t k = 0; k < v.rows(); ++k) sum += std::hypot(v(k, 0), v(k, 1), v(k, 2));
+    return sum;
+  };
+  for (const char* what : {"ft", "moment"}) {
+    std::printf("[measured] snapshot at u = 0: sum |%s| soft / stiff %.5f\n", what, sum_norm(soft, what) / sum_norm(stiff, what));
+    EXPECT_NEAR(sum_norm(soft, what) / sum_norm(stiff, what), 0.1, 0.005) << what;
+  }
+  expect_nobody_left_the_box(soft, 0.0001);
+  EXPECT_NE(read_bytes(d / "soft.log").find("softening the state's contacts from stiffness_scale 1 to 0.1"),
+            std::string::npos)
+      << read_bytes(d / "soft.log");
+}
+
 TEST(ShearRun, StateFromAnotherConsolidationIsRefused) {
   const Dir d("run_mismatch");
   std::ofstream(d / "other.yaml") << "seed: 7\naxial_stress_kPa: 300\nbox:\n  width_mm: 44\n  height_mm: 28\n"

@@ -213,8 +213,14 @@ properties:
     propertyNames: {pattern: "^[a-z][a-z0-9]*$"}
     additionalProperties:
       type: object
-      propertyNames: {enum: [shear, crushing, output, groups, seeds]}
+      propertyNames: {enum: [shear, crushing, output, contact, groups, seeds]}
       properties:
+        contact:
+          description: >-
+            only contact.stiffness_scale, at most the specimen's: the shear softens the prepared
+            specimen (docs/shear.md, "Softening a prepared specimen")
+          type: object
+          propertyNames: {enum: [stiffness_scale]}
         groups:
           description: the main groups this variant shears (default all of main.groups)
           type: array

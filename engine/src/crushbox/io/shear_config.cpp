@@ -696,8 +696,12 @@ std::string value_text(const json& v) {
 std::string prepare_mismatch(const json& a, const json& b) {
   for (const char* key : {"seed", "axial_stress_kPa", "box", "specimen", "contact", "dynamics", "compression",
                           "consolidation", "servo"}) {
-    const ConfigDifference d =
-        first_difference(a.contains(key) ? a[key] : json(), b.contains(key) ? b[key] : json(), key);
+    json va = a.contains(key) ? a[key] : json(), vb = b.contains(key) ? b[key] : json();
+    if (std::string(key) == "contact") {
+      if (va.is_object()) va.erase("stiffness_scale");
+      if (vb.is_object()) vb.erase("stiffness_scale");
+    }
+    const ConfigDifference d = first_difference(va, vb, key);
     if (!d.key.empty()) return d.key;
   }
   return {};

@@ -44,6 +44,8 @@ std::string value_text(const nlohmann::ordered_json& v);
 
 // The sections that decide the consolidated state: a state file made with other values
 // cannot be sheared with this config. Returns the first differing key path, or empty.
+// contact.stiffness_scale is left out: a shear may soften its state
+// (Apparatus::soften_prepared_contacts, which refuses a stiffer run).
 std::string prepare_mismatch(const nlohmann::ordered_json& a, const nlohmann::ordered_json& b);
 
 }  // namespace crushbox

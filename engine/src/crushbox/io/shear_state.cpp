@@ -608,6 +608,8 @@ void read_shear_state(const std::string& path, Apparatus& a) {
 void write_shear_result(h5::Group& root, const Apparatus& a, const json& config) {
   write_header(root, "crushbox.shear_result", config);
   root.set_attr("dt", a.sim.params.dt);
+  root.set_attr("prepared_stiffness_scale",
+                a.prepared_stiffness_scale > 0 ? a.prepared_stiffness_scale : a.cfg.stiffness_scale);
   root.set_attr("box_width", a.cfg.box_width);
   root.set_attr("box_height", a.cfg.box_height);
   write_summary(root, a);

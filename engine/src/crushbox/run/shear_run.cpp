@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <stdexcept>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -254,12 +255,24 @@ void run_shear(const LoadedShearConfig& lc, const ShearRunOptions& opt) {
   if (!key.empty())
     throw ConfigError(opt.config_path + ": " + key + ": differs from the value the state file " + opt.state_path +
                       " was prepared with");
+  const double prepared = state_cfg.contains("contact") && state_cfg["contact"].contains("stiffness_scale")
+                              ? state_cfg["contact"]["stiffness_scale"].get<double>()
+                              : 1.0;
   const bool resumed = try_resume(lc, opt, a, "shear", {Stage::shear});
   if (!resumed) {
     read_shear_state(opt.state_path, a);
     if (a.stage != Stage::consolidated)
       throw ConfigError(opt.state_path + ": not a consolidated state (stage " + stage_name(a.stage) + ")");
+    try {
+      a.soften_prepared_contacts(prepared);
+    } catch (const std::invalid_argument& e) {
+      throw ConfigError(opt.config_path + ": " + e.what() + " (state file " + opt.state_path + ")");
+    }
+    if (prepared != lc.cfg.stiffness_scale)
+      std::cerr << "crushbox shear: softening the state's contacts from stiffness_scale " << prepared << " to "
+                << lc.cfg.stiffness_scale << " (dt " << a.sim.params.dt << " s)\n";
   }
+  a.prepared_stiffness_scale = prepared;  // a checkpoint does not carry it: the state's config does
   const double flap = 2.0 * a.sim.walls[kFlapUpper].half_u;
   if (flap < lc.cfg.shear_displacement + lc.cfg.max_diameter() - 1e-12)
     throw ConfigError(opt.config_path + ": shear.displacement_mm: the state's flaps (" + std::to_string(flap * 1e3) +

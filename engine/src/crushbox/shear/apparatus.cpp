@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <sstream>
 #include <stdexcept>
 
 namespace crushbox::shear {
@@ -122,6 +123,25 @@ void Apparatus::set_params(double dt, double skin) {
   sim.params.skin = skin;
   sim.params.record_contacts = false;
   apply_stage_params();
+}
+
+void Apparatus::soften_prepared_contacts(double prepared) {
+  const double ratio = cfg.stiffness_scale / prepared;
+  if (!(ratio <= 1.0)) {
+    std::ostringstream m;
+    m << "contact.stiffness_scale: " << cfg.stiffness_scale << " is stiffer than the " << prepared
+      << " the specimen was prepared at (a shear may only soften its specimen)";
+    throw std::invalid_argument(m.str());
+  }
+  prepared_stiffness_scale = prepared;
+  if (ratio == 1.0) return;
+  std::vector<Simulation::HistoryEntry> h = sim.history();
+  for (auto& e : h) {
+    e.h.shear_force = e.h.shear_force * ratio;
+    e.h.rolling_moment = e.h.rolling_moment * ratio;
+  }
+  sim.set_history(std::move(h));
+  set_params(sim.params.dt / std::sqrt(ratio), sim.params.skin);
 }
 
 void Apparatus::apply_stage_params() {

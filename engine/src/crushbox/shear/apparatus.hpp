@@ -155,6 +155,7 @@ class Apparatus {
   double damping_work = 0;            // work of local damping on the particles in shear [J]
   double shear_start_mass = 0;        // Σ physical masses at the start of shear [kg]
   double shear_start_volume = 0;      // Σ particle volumes at the start of shear [m³]
+  double prepared_stiffness_scale = 0; // contact.stiffness_scale the specimen was prepared at (0: the run's) [-]
   double total_mass() const;          // Σ physical masses now [kg]
 
   // Geometry and derived numbers.
@@ -174,6 +175,13 @@ class Apparatus {
   void set_params(double dt, double skin);
   // The contact law of the run: the config's, stiffnesses times contact.stiffness_scale.
   ContactParams contact_params() const;
+  // A consolidated state prepared at stiffness scale `prepared` sheared at the run's softer
+  // cfg.stiffness_scale (docs/shear.md, "Softening a prepared specimen"): every elastic spring
+  // keeps its deformation, so the stored shear forces and rolling moments scale by
+  // cfg.stiffness_scale / prepared with kn and ks, and dt grows by the inverse square root,
+  // the step a preparation at the run's scale takes. Throws std::invalid_argument if the run
+  // is stiffer than the state (that would multiply every contact force at once).
+  void soften_prepared_contacts(double prepared);
   // Contact friction of the current stage (compression has its own, see ShearConfig).
   void apply_stage_params();
 
