@@ -30,7 +30,8 @@ vtk: {enabled: false}
 compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_growth/g45, g450],
           [study_scatter/a01, a01], [study_scatter/a01b15, a01b], [study_scatter/a00, a00],
           [study_scatter/z07b, z07b], [study_growth/z07g45, z07g450], [v100z07g450, z07g450],
-          [study_growth/z07g45, p1z07g45], [z07g450, p1z07g45], [study_scatter/a00, p1a00], [a00, p1a00]]
+          [study_growth/z07g45, p1z07g45], [z07g450, p1z07g45], [study_scatter/a00, p1a00], [a00, p1a00],
+          [v50z07g450, v100z07g450], [study_growth/v50z07g45, v50z07g450]]
 
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
@@ -91,6 +92,13 @@ variants:
   v100z07g450:
     groups: [q5.50]
     shear: {velocity_mm_s: 100, local_damping: 0.0, crush_damping: 0.7, displacement_mm: 8.8}
+    crushing: {growth_ms: 45}
+    output: {snapshots_mm: [0, 2.0, 4.0, 8.8]}
+# and at 50 mm/s: does the paper's kn's crushing excess shrink toward x 0.1's as the rate falls
+# (the coordination during shear is rate dependent at x 1: docs/protocol.md, "Stiffness")?
+  v50z07g450:
+    groups: [q5.50]
+    shear: {velocity_mm_s: 50, local_damping: 0.0, crush_damping: 0.7, displacement_mm: 8.8}
     crushing: {growth_ms: 45}
     output: {snapshots_mm: [0, 2.0, 4.0, 8.8]}
 # Does the paper's kn act through the prepared specimen or during shear? The specimens

@@ -194,7 +194,8 @@ const std::vector<Section>& sections() {
            in_oc(0, 1, " (a softer contact than kn_N_m, ks_N_m; the time step grows as 1/sqrt(scale))"),
            S::decided,
            "(issue 16) multiplies `kn_N_m` and `ks_N_m` in the run; the time step follows as 1/√scale. A profile "
-           "may soften only where the ensemble test of docs/protocol.md passes. Part of the prepared state"},
+           "may soften only where the ensemble test of docs/protocol.md passes. Part of the prepared state, which a "
+           "shear may soften but not stiffen (docs/shear.md, \"Softening a prepared specimen\")"},
           {"friction", CB_FIELD(contact.mu), kNone, def(0.5), ge(0), S::spec, "particle–particle sliding friction"},
           {"rolling_friction", CB_FIELD(contact.mu_roll), kNone, def(0.1), ge(0), S::paper,
            "μr, particle–particle rolling friction"},
