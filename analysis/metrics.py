@@ -179,6 +179,14 @@ def crushing_onset(event_u: np.ndarray, min_events: int = 1) -> float | None:
     return float(np.sort(event_u)[min_events - 1])
 
 
+def mean_over_shear(u: np.ndarray, y: np.ndarray, start: float) -> float | None:
+    """Mean of a series column over its rows at u >= start [m] (after the ramp): the rows are
+    evenly spaced in displacement, so this is the mean over the displacement; None if no row."""
+    u, y = np.asarray(u, dtype=float), np.asarray(y, dtype=float)
+    keep = (u >= start) & np.isfinite(y)
+    return float(y[keep].mean()) if keep.any() else None
+
+
 def first_step_crushes(event_step: np.ndarray, first_shear_step: int) -> int:
     """Crush events [-] at the first step of shear (step <= first_shear_step): particles
     already above their strength when crushing turns on after an unbreakable consolidation.

@@ -54,6 +54,9 @@ def measures(s: dict) -> dict[str, tuple[float | None, str]]:
         "residual_ratio": (s["residual"]["ratio"], "-"),
         "final_height_change_mm": (_mm(s["height_change"]["final_m"]), "mm"),
         "inertial_number_median": ((s.get("inertial_number") or {}).get("median"), "-"),
+        # the specimen's contacts at the first step, and their mean after the ramp
+        "coordination_start": ((s.get("coordination") or {}).get("initial"), "-"),
+        "coordination_mean": ((s.get("coordination") or {}).get("mean_after_ramp"), "-"),
         "wall_time_min": (None if s.get("wall_time_s") is None else s["wall_time_s"] / 60.0, "min"),
         "start_max_ratio": ((s.get("start") or {}).get("max_ratio_in_window"), "-"),
         "damping_work_fraction": ((s.get("engine_balances") or {}).get("damping_work_fraction"), "-"),

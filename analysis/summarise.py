@@ -227,6 +227,12 @@ def summarise(r: ShearResult, params: dict) -> dict:
                                         r.box_width, r.box_height / 2, params["trailing_wall_band_mm"] * 1e-3),
         "servo": {k: v if isinstance(v, int) else _f(v) for k, v in r.servo.items()},
         "inertial_number": _inertial(s),
+        # mean coordination 2·C_pp/N after the ramp: the contact network the particle stresses
+        # come from, which depends on the stiffness and the rate (docs/protocol.md, "Stiffness")
+        "coordination": None if "coordination" not in s else {
+            "initial": _f(s["coordination"][0]),
+            "mean_after_ramp": _f(metrics.mean_over_shear(
+                u, s["coordination"], 1e-3 * float((r.config.get("shear") or {}).get("ramp_mm", 0.0))))},
         # Solid volume after / before shear: fragments conserve volume once grown (docs/spec.md §2.3).
         "volume_balance": _f(np.sum(final_d ** 3) / np.sum((2 * initial["r"]) ** 3))
         if initial is not None else None,

@@ -67,7 +67,9 @@ class Comparison:
         tail = f" (t = {self.t:.2f}, {self.sd_source})" if self.se is not None and self.t else ""
         v = self.verdict if self.verdict != NOT_EVALUABLE or not self.gated else \
             f"not evaluable: run checks (would be {self.ungated})"
-        return f"{self.label}: {self.mean:.4g}{se}{u}, n = {self.n}{tail} → {v}"
+        # a mean that is rounding noise against its scatter (the trend of equal values) reads 0
+        mean = 0.0 if self.se and abs(self.mean) < 1e-9 * self.se else self.mean
+        return f"{self.label}: {mean:.4g}{se}{u}, n = {self.n}{tail} → {v}"
 
 
 def _tquantile(alpha: float, dof: int) -> float:

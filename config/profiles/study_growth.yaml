@@ -148,3 +148,4 @@ series:
   cascade: {c15: growth 1.5 ms, c45: growth 4.5 ms, c135: growth 13.5 ms}
   a03growth: {a03g15: growth 1.5 ms, a03g45: growth 4.5 ms, a03g135: growth 13.5 ms}
   z07growth: {z07g45: growth 4.5 ms, z07g135: growth 13.5 ms}
+  z07rate: {z07g45: 200 mm/s, v100z07g45: 100 mm/s, v50z07g45: 50 mm/s}

@@ -36,6 +36,9 @@ compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_gr
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
 # 45 ms, study_growth's 4.5 ms at x 0.1 in units of the growth's force rate kn * dr/dt.
+series:
+  z07g450rate: {z07g450: 200 mm/s, v100z07g450: 100 mm/s, v50z07g450: 50 mm/s}
+
 variants:
   g15:
     groups: [q5.50]

@@ -730,3 +730,11 @@ def test_the_protocol_line_states_a_crushing_zone_damped_apart_from_the_bulk():
     assert report._zone({"local_damping": [0.0, 0.0], "crush_damping": [0.7, 0.7]}) == " (crushing zone 0.7)"
     assert report._zone({"local_damping": [0.3, 0.3], "crush_damping": [0.3, 0.3]}) == ""
     assert report._zone({"local_damping": [0.3, 0.3]}) == ""
+
+
+def test_a_mean_that_is_rounding_noise_against_its_scatter_prints_as_zero():
+    c = Comparison("trend", "q", {1: 0.0, 2: 0.0}, unit="mm")
+    c.mean, c.se, c.verdict = -1.844e-29, 1.31, "inconclusive"
+    assert c.text().startswith("trend: 0 ± 1.31 mm, n = 2")
+    c.mean = 0.25
+    assert c.text().startswith("trend: 0.25 ± 1.31 mm")

@@ -254,3 +254,12 @@ def test_weakest_strength_ratio_is_the_weibull_quantile():
     # survival at that strength is 1 − fraction
     q = metrics.weakest_strength_ratio(0.05, 3.3, 5e-3, 3e-3)
     assert math.exp(-(5 / 3) ** 3 * q ** 3.3) == pytest.approx(0.95)
+
+
+def test_mean_over_shear_is_the_displacement_mean_after_the_start():
+    u = np.linspace(0.0, 10e-3, 101)            # evenly spaced rows, as the engine writes them
+    y = 2.0 + 100.0 * u                          # linear: mean over [2, 10] mm is its midpoint value
+    assert metrics.mean_over_shear(u, y, 2e-3) == pytest.approx(2.0 + 100.0 * 6e-3)
+    y[50] = np.nan                               # a missing row is left out, not propagated
+    assert np.isfinite(metrics.mean_over_shear(u, y, 2e-3))
+    assert metrics.mean_over_shear(u, y, 11e-3) is None

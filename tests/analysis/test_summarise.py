@@ -37,7 +37,7 @@ def make_result(path, crush=True):
     u = np.linspace(0, 17.6e-3, 353)
     tau = np.where(u < 5e-3, 2e7 * u, 1e5)                 # peak 1e5 Pa reached at 5 mm
     with h5py.File(path, "w") as f:
-        cfg = {"axial_stress_kPa": 200.0, "shear": {"velocity_mm_s": 50.0},
+        cfg = {"axial_stress_kPa": 200.0, "shear": {"velocity_mm_s": 50.0, "ramp_mm": 0.5},
                "crushing": {"unbreakable": False, "q0_MPa": 3.0, "weibull_modulus": 3.3, "growth_ms": 7.5}}
         f.attrs.update(format="crushbox.shear_result", format_version=1, config=json.dumps(cfg),
                        seed=7, dt=1e-7, box_width=W, box_height=H)
@@ -48,6 +48,7 @@ def make_result(path, crush=True):
         s["height"] = np.full_like(u, H)
         s["height_change"] = -1e-3 * u / u[-1]
         s["inertial_number"] = np.full_like(u, 5e-4)
+        s["coordination"] = np.where(u < 0.5e-3, 4.0, 3.0)   # the ramp (0.5 mm) drops it to 3
         s["stage"] = np.full(len(u), 3, dtype=np.int32)
         ce = np.zeros((len(u), 4), dtype=np.int64)
         ce[u >= 2e-3, 0] = 2
@@ -104,6 +105,7 @@ def test_summary_numbers(tmp_path):
     assert cr["onset_fraction"] == 0.01 and cr["onset_originals"] == 1
     assert cr["first_event_displacement_m"] == pytest.approx(2e-3) and cr["first_step_events"] == 0
     assert s["stiffness_scale"] == 1.0 and s["inertial_number"]["median"] is not None
+    assert s["coordination"] == {"initial": 4.0, "mean_after_ramp": 3.0}
     # a result without the engine's prepared_stiffness_scale was prepared at its own scale
     assert s["prepared_stiffness_scale"] == 1.0
     with h5py.File(res, "a") as f:

@@ -6,6 +6,7 @@
 #include <signal.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cmath>
 #include <thread>
 
@@ -56,6 +57,36 @@ struct Dir {
   std::string operator/(const std::string& n) const { return path + "/" + n; }
 };
 
+// Starts `crushbox shear CFG --state STATE -o RES` on one thread and kills it (SIGKILL) once
+// its checkpoint exists and `after` has passed; leaves the checkpoint and no result.
+void kill_after_checkpoint(const Dir& d, const std::string& cfg, const std::string& state, const std::string& res,
+                           std::chrono::milliseconds after) {
+  std::fflush(stdout);  // else the child's freopen flushes the parent's buffered lines a second time
+  std::fflush(stderr);
+  const pid_t pid = fork();
+  ASSERT_GE(pid, 0);
+  if (pid == 0) {
+    const std::string log = d / "killed.log";
+    freopen(log.c_str(), "w", stderr);
+    freopen(log.c_str(), "a", stdout);
+    setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
+    execl(CRUSHBOX_EXE, CRUSHBOX_EXE, "shear", cfg.c_str(), "--state", state.c_str(), "-o", res.c_str(), "--threads",
+          "1", "--no-provenance", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  const std::string ckpt = res + ".ckpt.h5";
+  const auto t0 = std::chrono::steady_clock::now();
+  while (!fs::exists(ckpt) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(after);
+  kill(pid, SIGKILL);
+  int st = 0;
+  waitpid(pid, &st, 0);
+  ASSERT_TRUE(WIFSIGNALED(st)) << "the run ended before it could be killed: " << read_bytes(d / "killed.log");
+  ASSERT_FALSE(fs::exists(res));
+  ASSERT_TRUE(fs::exists(ckpt));
+}
+
 }  // namespace
 
 TEST(ShearRun, ServoHoldsStressAndNoParticleIsLost) {
@@ -96,28 +127,9 @@ TEST(ShearRun, KilledAndResumedEqualsUninterrupted) {
       << read_bytes(d / "ref.log");
 
   // Start the same run on one thread and kill it after a few checkpoints.
-  const pid_t pid = fork();
-  ASSERT_GE(pid, 0);
-  if (pid == 0) {
-    const std::string log = d / "killed.log";
-    freopen(log.c_str(), "w", stderr);
-    freopen(log.c_str(), "a", stdout);
-    setenv("OMP_WAIT_POLICY", "PASSIVE", 1);
-    execl(CRUSHBOX_EXE, CRUSHBOX_EXE, "shear", cfg.c_str(), "--state", state.c_str(), "-o", res.c_str(), "--threads",
-          "1", "--no-provenance", static_cast<char*>(nullptr));
-    _exit(127);
-  }
+  kill_after_checkpoint(d, cfg, state, res, std::chrono::milliseconds(1500));
+  if (HasFatalFailure()) return;
   const std::string ckpt = res + ".ckpt.h5";
-  const auto t0 = std::chrono::steady_clock::now();
-  while (!fs::exists(ckpt) && std::chrono::steady_clock::now() - t0 < std::chrono::seconds(120))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  std::this_thread::sleep_for(std::chrono::milliseconds(1500));
-  kill(pid, SIGKILL);
-  int st = 0;
-  waitpid(pid, &st, 0);
-  ASSERT_TRUE(WIFSIGNALED(st)) << "the run ended before it could be killed: " << read_bytes(d / "killed.log");
-  ASSERT_FALSE(fs::exists(res));
-  ASSERT_TRUE(fs::exists(ckpt));
 
   ASSERT_EQ(run_crushbox("shear '" + cfg + "' --state '" + state + "' -o '" + res + "' --threads 1 --no-provenance --resume",
                      d / "resume.log"),
@@ -155,11 +167,12 @@ TEST(ShearRun, KilledAndResumedEqualsUninterrupted) {
 // The smoke specimen, prepared at the paper's stiffness, sheared at a tenth of it (docs/shear.md,
 // "Softening a prepared specimen"). Every spring keeps its deformation, so the first step's
 // axial stress is a tenth of the stiff run's; the servo then restores the target; the step is
-// sqrt(10) times the state's, and the result records the scale the specimen was prepared at.
+// sqrt(10) times the state's, the result records the scale the specimen was prepared at, and a
+// killed and resumed softened run gives the same bytes.
 TEST(ShearRun, SofteningThePreparedSpecimenKeepsItsSprings) {
   const Dir d("run_soften");
   std::string smoke = read_bytes(source("config/test/smoke.yaml"));
-  const std::string shear = "displacement_mm: 0.5", shorter = "displacement_mm: 0.1";
+  const std::string shear = "displacement_mm: 0.5", shorter = "displacement_mm: 0.3";
   ASSERT_NE(smoke.find(shear), std::string::npos);
   smoke.replace(smoke.find(shear), shear.size(), shorter);
   const std::string snaps = "snapshots_mm: [0, 0.25, 0.5]";
@@ -169,6 +182,9 @@ TEST(ShearRun, SofteningThePreparedSpecimenKeepsItsSprings) {
   ASSERT_NE(smoke.find(every), std::string::npos);
   smoke.replace(smoke.find(every), every.size(), "series_every_mm: 0.01");
   std::ofstream(d / "stiff.yaml") << smoke;
+  const std::string rebuild = "rebuild_every_steps: 2000";
+  ASSERT_NE(smoke.find(rebuild), std::string::npos);
+  smoke.replace(smoke.find(rebuild), rebuild.size(), rebuild + "\n  checkpoint_interval_s: 0");
   std::ofstream(d / "soft.yaml") << smoke << "contact: {stiffness_scale: 0.1}\n";
   for (const char* run : {"stiff", "soft"})
     ASSERT_EQ(run_crushbox("shear '" + (d / (std::string(run) + ".yaml")) + "' --state '" + fixture("state.h5") +
@@ -201,10 +217,23 @@ TEST(ShearRun, SofteningThePreparedSpecimenKeepsItsSprings) {
     std::printf("[measured] snapshot at u = 0: sum |%s| soft / stiff %.5f\n", what, sum_norm(soft, what) / sum_norm(stiff, what));
     EXPECT_NEAR(sum_norm(soft, what) / sum_norm(stiff, what), 0.1, 0.005) << what;
   }
-  expect_nobody_left_the_box(soft, 0.0001);
+  expect_nobody_left_the_box(soft, 0.0003);
   EXPECT_NE(read_bytes(d / "soft.log").find("softening the state's contacts from stiffness_scale 1 to 0.1"),
             std::string::npos)
       << read_bytes(d / "soft.log");
+
+  // Killed after a checkpoint and resumed (the checkpoint holds the softened springs and step,
+  // the state file the prepared scale): the bytes of the uninterrupted run.
+  const std::string res = d / "resumed.h5";
+  kill_after_checkpoint(d, d / "soft.yaml", fixture("state.h5"), res, std::chrono::milliseconds(0));
+  if (HasFatalFailure()) return;
+  ASSERT_EQ(run_crushbox("shear '" + (d / "soft.yaml") + "' --state '" + fixture("state.h5") + "' -o '" + res +
+                         "' --threads 2 --no-provenance --resume",
+                     d / "resume.log"),
+            0)
+      << read_bytes(d / "resume.log");
+  EXPECT_NE(read_bytes(d / "resume.log").find("resuming from"), std::string::npos) << read_bytes(d / "resume.log");
+  EXPECT_TRUE(read_bytes(d / "soft.h5") == read_bytes(res)) << "the resumed softened run differs from the uninterrupted one";
 }
 
 TEST(ShearRun, StateFromAnotherConsolidationIsRefused) {

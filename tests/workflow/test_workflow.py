@@ -114,7 +114,7 @@ def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     assert c["shear"] == shears
     assert c.get("protocol_compare", 0) == compares and c.get("protocol_compare_study", 0) == study_compares
     assert c.get("protocol_plot", 0) == compares and c.get("protocol_plot_study", 0) == study_compares
-    assert c.get("protocol_series", 0) == (6 if profile == "study_growth" else 0)
+    assert c.get("protocol_series", 0) == {"study_growth": 7, "study_stiffness": 1}.get(profile, 0)
     assert "claims" not in c and "manifest" not in c
 
 
