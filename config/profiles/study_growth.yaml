@@ -134,7 +134,6 @@ variants:
     crushing: {growth_ms: 4.5}
 # a screen for the weak group: a little bulk damping (0.1) beside the zone's 0.7
   a01z07g45:
-    groups: [q3.00]
     shear: {local_damping: 0.1, crush_damping: 0.7}
     crushing: {growth_ms: 4.5}
   v100a01z07g45:
@@ -146,7 +145,7 @@ compare: [[ensemble, g05], [ensemble, g45], [ensemble, g135], [g45, g135], [p2g1
           [a03g45, a03g135], [a03g45, a03g45lay], [a03g135, a03g405], [a03g45, cd02g45],
           [z07g45, z07g135], [a03g45, z07g45], [v100z07g45, z07g45],
           [v100a03g45, a03g45], [v100a01z07g45, a01z07g45], [v50z07g45, v100z07g45],
-          [z07g45, z07g45p25]]
+          [z07g45, z07g45p25], [z07g45, a01z07g45]]
 series:
   growth: {g05: growth 0.5 ms, ensemble: growth 1.5 ms, g45: growth 4.5 ms, g135: growth 13.5 ms}
   pause2: {p2g05: growth 0.5 ms pause 2, p2g15: growth 1.5 ms pause 2, p2g45: growth 4.5 ms pause 2}

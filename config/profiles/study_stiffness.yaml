@@ -32,7 +32,8 @@ compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_gr
           [study_scatter/z07b, z07b], [study_growth/z07g45, z07g450], [v100z07g450, z07g450],
           [study_growth/z07g45, p1z07g45], [z07g450, p1z07g45], [study_scatter/a00, p1a00], [a00, p1a00],
           [v50z07g450, v100z07g450], [study_growth/v50z07g45, v50z07g450],
-          [z07g450, z07g450p25], [study_growth/z07g45p25, z07g450p25]]
+          [z07g450, z07g450p25], [study_growth/z07g45p25, z07g450p25],
+          [z07g450, a01z07g450], [study_growth/a01z07g45, a01z07g450]]
 
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
@@ -126,4 +127,11 @@ variants:
     groups: [q5.50]
     shear: {local_damping: 0.0, crush_damping: 0.7, displacement_mm: 8.8}
     crushing: {growth_ms: 45, growth_pause_stress_ratio: 2.5}
+    output: {snapshots_mm: [0, 2.0, 4.0, 8.8]}
+# Do the stiff contacts' faster vibrations make it (no bulk damping)? Bulk damping 0.1 beside
+# the zone's 0.7, x 1 against x 0.1 (study_growth's a01z07g45) and against no bulk damping
+  a01z07g450:
+    groups: [q5.50]
+    shear: {local_damping: 0.1, crush_damping: 0.7, displacement_mm: 8.8}
+    crushing: {growth_ms: 45}
     output: {snapshots_mm: [0, 2.0, 4.0, 8.8]}

@@ -101,8 +101,8 @@ def test_manifest_command_parses(profile):
 
 
 @pytest.mark.parametrize("profile, shears, compares, study_compares", [
-    ("study_scatter", 175, 28, 0), ("study_start", 6, 1, 0), ("study_stiffness", 47, 7, 11),
-    ("study_growth", 126, 22, 0)])
+    ("study_scatter", 175, 28, 0), ("study_start", 6, 1, 0), ("study_stiffness", 50, 8, 12),
+    ("study_growth", 129, 23, 0)])
 def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     """A protocol study plans its prepares, shears, tables and comparisons (a comparison with
     another study reads that study's committed table on a machine that never ran it), and
