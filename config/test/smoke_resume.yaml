@@ -1,5 +1,5 @@
 # Smoke test with crushing: about 450 spheres of 5 mm in a half-scale box (44 x 44 x 28 mm),
-# a short shear with weak particles (q0 = 1.5 MPa, about 150 crushes) and a short growth
+# a short shear with weak particles (q0 = 1.5 MPa: crushes from the start) and a short growth
 # ramp, so that children are growing at the checkpoints. Used by the resume test (kill,
 # resume on another thread count, compare bytes): it covers the crush-event table, the
 # growing children and the thread independence of crushing.
