@@ -148,6 +148,8 @@ def summarise(r: ShearResult, params: dict) -> dict:
     final_d = 2 * np.asarray(r.final.particles["r"], dtype=float)
     initial = r.snapshots[0].particles if r.snapshots else None
     crushing = r.crushing
+    ramp_mm = float((r.config.get("shear") or {}).get("ramp_mm", 0.0))
+    scale = (r.config.get("contact") or {}).get("stiffness_scale", 1.0)
     out = {
         "format": SUMMARY_FORMAT, "format_version": SUMMARY_VERSION,
         "result": str(r.path), "seed": r.seed,
@@ -157,7 +159,7 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "q0_MPa": None if r.unbreakable else _f(crushing["q0_MPa"]),
         "weibull_modulus": _f(crushing.get("weibull_modulus", 3.3)),
         "shear_velocity_mm_s": _f(r.config.get("shear", {}).get("velocity_mm_s")),
-        "shear_ramp_mm": _f(r.config.get("shear", {}).get("ramp_mm", 0.0)),
+        "shear_ramp_mm": _f(ramp_mm),
         # PFC local damping while shearing as the run's config gives it (None where the config
         # leaves it to the engine's default): the claims' damping gate is measured per alpha.
         "local_damping": _f(r.config.get("shear", {}).get("local_damping")),
@@ -168,11 +170,10 @@ def summarise(r: ShearResult, params: dict) -> dict:
         # The protocol the claims page states: stiffness scale (1 where the engine has no such
         # key) and the children's growth duration, crushing.growth_ms (None in results of
         # before 2026-12-18, whose configs gave a step count).
-        "stiffness_scale": _f((r.config.get("contact") or {}).get("stiffness_scale", 1.0)),
+        "stiffness_scale": _f(scale),
         # the scale the specimen was prepared at, which a shear may soften (docs/shear.md,
         # "Softening a prepared specimen"); the run's own in results of before 2026-12-24
-        "prepared_stiffness_scale": _f(r.attrs.get("prepared_stiffness_scale",
-                                                   (r.config.get("contact") or {}).get("stiffness_scale", 1.0))),
+        "prepared_stiffness_scale": _f(r.attrs.get("prepared_stiffness_scale", scale)),
         "growth_duration_s": None if r.unbreakable or crushing.get("growth_ms") is None
         else _f(crushing["growth_ms"] * 1e-3),
         "box_width_m": r.box_width, "box_height_m": r.box_height,
@@ -227,12 +228,11 @@ def summarise(r: ShearResult, params: dict) -> dict:
                                         r.box_width, r.box_height / 2, params["trailing_wall_band_mm"] * 1e-3),
         "servo": {k: v if isinstance(v, int) else _f(v) for k, v in r.servo.items()},
         "inertial_number": _inertial(s),
-        # mean coordination 2·C_pp/N after the ramp: the contact network the particle stresses
-        # come from, which depends on the stiffness and the rate (docs/protocol.md, "Stiffness")
+        # coordination 2·C_pp/N at the first step and its mean after the ramp: the contact
+        # network the particle stresses come from (docs/protocol.md, "Stiffness")
         "coordination": None if "coordination" not in s else {
             "initial": _f(s["coordination"][0]),
-            "mean_after_ramp": _f(metrics.mean_over_shear(
-                u, s["coordination"], 1e-3 * float((r.config.get("shear") or {}).get("ramp_mm", 0.0))))},
+            "mean_after_ramp": _f(metrics.mean_over_shear(u, s["coordination"], 1e-3 * ramp_mm))},
         # Solid volume after / before shear: fragments conserve volume once grown (docs/spec.md §2.3).
         "volume_balance": _f(np.sum(final_d ** 3) / np.sum((2 * initial["r"]) ** 3))
         if initial is not None else None,

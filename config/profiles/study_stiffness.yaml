@@ -34,13 +34,12 @@ compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_gr
           [v50z07g450, v100z07g450], [study_growth/v50z07g45, v50z07g450],
           [z07g450, z07g450p25], [study_growth/z07g45p25, z07g450p25],
           [z07g450, a01z07g450], [study_growth/a01z07g45, a01z07g450]]
+series:
+  z07g450rate: {z07g450: 200 mm/s, v100z07g450: 100 mm/s, v50z07g450: 50 mm/s}
 
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
 # 45 ms, study_growth's 4.5 ms at x 0.1 in units of the growth's force rate kn * dr/dt.
-series:
-  z07g450rate: {z07g450: 200 mm/s, v100z07g450: 100 mm/s, v50z07g450: 50 mm/s}
-
 variants:
   g15:
     groups: [q5.50]
@@ -99,8 +98,7 @@ variants:
     shear: {velocity_mm_s: 100, local_damping: 0.0, crush_damping: 0.7, displacement_mm: 8.8}
     crushing: {growth_ms: 45}
     output: {snapshots_mm: [0, 2.0, 4.0, 8.8]}
-# and at 50 mm/s: does the paper's kn's crushing excess shrink toward x 0.1's as the rate falls
-# (the coordination during shear is rate dependent at x 1: docs/protocol.md, "Stiffness")?
+# and at 50 mm/s: does the paper's kn's crushing excess shrink toward x 0.1's as the rate falls?
   v50z07g450:
     groups: [q5.50]
     shear: {velocity_mm_s: 50, local_damping: 0.0, crush_damping: 0.7, displacement_mm: 8.8}

@@ -261,5 +261,6 @@ def test_mean_over_shear_is_the_displacement_mean_after_the_start():
     y = 2.0 + 100.0 * u                          # linear: mean over [2, 10] mm is its midpoint value
     assert metrics.mean_over_shear(u, y, 2e-3) == pytest.approx(2.0 + 100.0 * 6e-3)
     y[50] = np.nan                               # a missing row is left out, not propagated
-    assert np.isfinite(metrics.mean_over_shear(u, y, 2e-3))
+    kept = [v for x, v in zip(u, y) if x >= 2e-3 and np.isfinite(v)]
+    assert metrics.mean_over_shear(u, y, 2e-3) == pytest.approx(sum(kept) / len(kept))
     assert metrics.mean_over_shear(u, y, 11e-3) is None

@@ -8,10 +8,10 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <stdexcept>
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 
 #include "crushbox/io/build_info.hpp"
 #include "crushbox/io/hdf5.hpp"
