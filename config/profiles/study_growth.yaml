@@ -123,6 +123,16 @@ variants:
   v50z07g45:
     shear: {velocity_mm_s: 50, local_damping: 0.0, crush_damping: 0.7}
     crushing: {growth_ms: 4.5}
+# the weak group's growth at the slower rates: does a longer growth still raise its
+# strength where the shear is slower (rate x growth grid under the zone)?
+  v100z07g135:
+    groups: [q3.00]
+    shear: {velocity_mm_s: 100, local_damping: 0.0, crush_damping: 0.7}
+    crushing: {growth_ms: 13.5}
+  v50z07g135:
+    groups: [q3.00]
+    shear: {velocity_mm_s: 50, local_damping: 0.0, crush_damping: 0.7}
+    crushing: {growth_ms: 13.5}
 # and the growth's stress cap halved (2.5 sigma), the x 0.1 side of study_stiffness' z07g450p25
   z07g45p25:
     groups: [q5.50]
@@ -145,7 +155,9 @@ compare: [[ensemble, g05], [ensemble, g45], [ensemble, g135], [g45, g135], [p2g1
           [a03g45, a03g135], [a03g45, a03g45lay], [a03g135, a03g405], [a03g45, cd02g45],
           [z07g45, z07g135], [a03g45, z07g45], [v100z07g45, z07g45],
           [v100a03g45, a03g45], [v100a01z07g45, a01z07g45], [v50z07g45, v100z07g45],
-          [z07g45, z07g45p25], [z07g45, a01z07g45]]
+          [z07g45, z07g45p25], [z07g45, a01z07g45],
+          [v100z07g45, v100z07g135], [v50z07g45, v50z07g135], [z07g135, v100z07g135],
+          [v100z07g135, v50z07g135]]
 series:
   growth: {g05: growth 0.5 ms, ensemble: growth 1.5 ms, g45: growth 4.5 ms, g135: growth 13.5 ms}
   pause2: {p2g05: growth 0.5 ms pause 2, p2g15: growth 1.5 ms pause 2, p2g45: growth 4.5 ms pause 2}
@@ -154,3 +166,4 @@ series:
   a03growth: {a03g15: growth 1.5 ms, a03g45: growth 4.5 ms, a03g135: growth 13.5 ms}
   z07growth: {z07g45: growth 4.5 ms, z07g135: growth 13.5 ms}
   z07rate: {z07g45: 200 mm/s, v100z07g45: 100 mm/s, v50z07g45: 50 mm/s}
+  z07g135rate: {z07g135: 200 mm/s, v100z07g135: 100 mm/s, v50z07g135: 50 mm/s}

@@ -102,7 +102,7 @@ def test_manifest_command_parses(profile):
 
 @pytest.mark.parametrize("profile, shears, compares, study_compares", [
     ("study_scatter", 175, 28, 0), ("study_start", 6, 1, 0), ("study_stiffness", 50, 8, 12),
-    ("study_growth", 129, 23, 0)])
+    ("study_growth", 135, 27, 0)])
 def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     """A protocol study plans its prepares, shears, tables and comparisons (a comparison with
     another study reads that study's committed table on a machine that never ran it), and
@@ -114,7 +114,7 @@ def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     assert c["shear"] == shears
     assert c.get("protocol_compare", 0) == compares and c.get("protocol_compare_study", 0) == study_compares
     assert c.get("protocol_plot", 0) == compares and c.get("protocol_plot_study", 0) == study_compares
-    assert c.get("protocol_series", 0) == {"study_growth": 7, "study_stiffness": 1}.get(profile, 0)
+    assert c.get("protocol_series", 0) == {"study_growth": 8, "study_stiffness": 1}.get(profile, 0)
     assert "claims" not in c and "manifest" not in c
 
 
