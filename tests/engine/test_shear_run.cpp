@@ -8,11 +8,15 @@
 #include <chrono>
 #include <cstdio>
 #include <cmath>
+#include <fstream>
+#include <map>
 #include <thread>
 
 #include <nlohmann/json.hpp>
 
 #include "crushbox/io/hdf5.hpp"
+#include "crushbox/io/shear_config.hpp"
+#include "crushbox/physics/crushing.hpp"
 #include "shear_test_support.hpp"
 
 using namespace shear_test;
@@ -87,6 +91,49 @@ void kill_after_checkpoint(const Dir& d, const std::string& cfg, const std::stri
   ASSERT_TRUE(fs::exists(ckpt));
 }
 
+// The stress history (docs/shear.md, "Stress histories") against the crush criterion: the
+// crush check runs every step on the stresses the history takes in, so an original crushed
+// exactly when its largest stress reached its strength, and at that largest stress (bit for
+// bit); every survivor's largest stress stayed below its strength.
+struct HistoryCheck {
+  std::size_t originals = 0, crushed = 0, survivors = 0;
+};
+HistoryCheck check_stress_history(const h5::Group& root, const std::string& cfg_path) {
+  HistoryCheck out;
+  const LoadedShearConfig lc = load_shear_config(cfg_path);
+  EXPECT_EQ(lc.cfg.crushing.check_every, 1);
+  const h5::Group sh = root.group("stress_history");
+  const auto hid = sh.read<std::int64_t>("id").data;
+  const auto hd = sh.read<double>("diameter").data, hq = sh.read<double>("q_max").data;
+  EXPECT_EQ(static_cast<std::int64_t>(hid.size()), root.group("consolidation").attr_int64("particles"));
+  std::map<std::int64_t, double> crushed_at;
+  const h5::Group ce = root.group("crush_events");
+  const auto parent = ce.read<std::int64_t>("parent_id").data;
+  const auto gen = ce.read<std::int32_t>("generation").data;
+  const auto q = ce.read<double>("q").data;
+  for (std::size_t k = 0; k < parent.size(); ++k)
+    if (gen[k] == 0) crushed_at[parent[k]] = q[k];
+  out.originals = hid.size();
+  for (std::size_t k = 0; k < hid.size(); ++k) {
+    if (k > 0) EXPECT_LT(hid[k - 1], hid[k]);
+    const double q_lim = particle_strength(lc.cfg.crushing.strength, lc.cfg.crushing.seed, hid[k], hd[k]);
+    const auto c = crushed_at.find(hid[k]);
+    if (c != crushed_at.end()) {
+      ++out.crushed;
+      EXPECT_EQ(hq[k], c->second) << "original " << hid[k];
+      EXPECT_GE(hq[k], q_lim) << "original " << hid[k];
+    } else if (hd[k] > lc.cfg.crushing.d_lim) {
+      ++out.survivors;
+      EXPECT_LT(hq[k], q_lim) << "original " << hid[k];
+      EXPECT_GT(hq[k], 0.0) << "original " << hid[k];
+    }
+  }
+  EXPECT_EQ(out.crushed, crushed_at.size());  // only originals recorded at the start crushed
+  std::printf("[measured] stress history: %zu originals, %zu crushed at their largest stress, %zu below their "
+              "strength\n", out.originals, out.crushed, out.survivors);
+  return out;
+}
+
 }  // namespace
 
 TEST(ShearRun, ServoHoldsStressAndNoParticleIsLost) {
@@ -110,6 +157,14 @@ TEST(ShearRun, ServoHoldsStressAndNoParticleIsLost) {
   const h5::Group snaps = root.group("snapshots");
   ASSERT_EQ(snaps.attr_int64("count"), 3);
   EXPECT_GT(snaps.group("001").group("contacts").read<double>("fn").data.size(), 100u);
+  // an unbreakable run records every original's stress history too
+  const h5::Group sh = root.group("stress_history");
+  const auto q = sh.read<double>("q_max").data;
+  ASSERT_EQ(static_cast<std::int64_t>(q.size()), root.group("consolidation").attr_int64("particles"));
+  EXPECT_EQ(sh.attr_int64("first_step"), snaps.group("000").attr_int64("step") - 1);
+  std::size_t loaded = 0;
+  for (double x : q) loaded += x > 0.0 && std::isfinite(x);
+  EXPECT_GT(loaded, q.size() * 9 / 10);
   ASSERT_TRUE(root.has("provenance"));
   const h5::Group p = root.group("provenance");
   EXPECT_NE(p.attr_string("command_line").find("shear"), std::string::npos);
@@ -162,6 +217,74 @@ TEST(ShearRun, KilledAndResumedEqualsUninterrupted) {
               c.attr_double("max_overlap_ratio"));
   const auto ev = f.root().group("crush_events").read<std::int64_t>("child_ids");
   EXPECT_EQ(static_cast<std::int64_t>(ev.rows()), events);
+
+  // every original of this weak specimen crushes; each at its largest stress
+  const HistoryCheck h = check_stress_history(f.root(), cfg);
+  EXPECT_GT(h.crushed, 10u);
+}
+
+// The smoke specimen at q0 = 5.5 MPa: some originals crush, most survive the 0.2 mm.
+TEST(ShearRun, AnOriginalCrushesExactlyWhenItsLargestStressReachesItsStrength) {
+  const Dir d("run_history");
+  std::string text = read_bytes(source("config/test/smoke_resume.yaml"));
+  const auto at = text.find("q0_MPa: 1.5");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 11, "q0_MPa: 5.5");
+  const std::string cfg = d / "strong.yaml", res = d / "result.h5";
+  std::ofstream(cfg) << text;
+  ASSERT_EQ(run_crushbox("shear '" + cfg + "' --state '" + fixture("state.h5") + "' -o '" + res + "' --threads 2 --no-provenance",
+                         d / "log"),
+            0)
+      << read_bytes(d / "log");
+  h5::File f = h5::File::open(res);
+  const HistoryCheck h = check_stress_history(f.root(), cfg);
+  EXPECT_GT(h.crushed, 10u);
+  EXPECT_GT(h.survivors, h.originals / 2);
+
+  // Against the stresses rebuilt from each snapshot's contacts, σ = (1/V)·Σ sym((x_c − x)⊗F)
+  // with F on i = −fn·n + ft: the largest stress is at least each snapshot's (to the lever
+  // arms' drift in one step), and above the last one's for many survivors: a maximum, not
+  // the latest value.
+  const h5::Group sh = f.root().group("stress_history");
+  const auto hid = sh.read<std::int64_t>("id").data;
+  const auto hq = sh.read<double>("q_max").data;
+  std::map<std::int64_t, double> q_max;
+  for (std::size_t k = 0; k < hid.size(); ++k) q_max[hid[k]] = hq[k];
+  std::size_t compared = 0, above_last = 0;
+  for (const char* name : {"001", "002"}) {
+    const h5::Group snap = f.root().group("snapshots").group(name);
+    const h5::Group pg = snap.group("particles"), cg = snap.group("contacts");
+    const auto pid = pg.read<std::int64_t>("id").data;
+    const auto x = pg.read<double>("x"), r = pg.read<double>("r");
+    std::map<std::int64_t, std::size_t> row;
+    for (std::size_t k = 0; k < pid.size(); ++k) row[pid[k]] = k;
+    std::vector<Mat3> sum(pid.size(), Mat3::Zero());
+    const auto ci = cg.read<std::int64_t>("id_i").data, cj = cg.read<std::int64_t>("id_j").data;
+    const auto fn = cg.read<double>("fn").data;
+    const auto n = cg.read<double>("normal"), ft = cg.read<double>("ft"), pt = cg.read<double>("point");
+    for (std::size_t c = 0; c < ci.size(); ++c) {
+      const Vec3 F = -fn[c] * Vec3(n(c, 0), n(c, 1), n(c, 2)) + Vec3(ft(c, 0), ft(c, 1), ft(c, 2));
+      const Vec3 xc(pt(c, 0), pt(c, 1), pt(c, 2));
+      auto add = [&](std::int64_t id, const Vec3& f_on) {
+        const std::size_t k = row.at(id);
+        sum[k] += (xc - Vec3(x(k, 0), x(k, 1), x(k, 2))) * f_on.transpose();
+      };
+      add(ci[c], F);
+      if (cj[c] >= 0) add(cj[c], -F);
+    }
+    for (std::size_t k = 0; k < pid.size(); ++k) {
+      const auto it = q_max.find(pid[k]);
+      if (it == q_max.end()) continue;  // a child
+      const Mat3 m = 0.5 * (sum[k] + sum[k].transpose()) / (4.0 / 3.0 * M_PI * std::pow(r.data[k], 3));
+      const double q = octahedral_shear_stress(Sym3{m(0, 0), m(1, 1), m(2, 2), m(1, 2), m(0, 2), m(0, 1)});
+      ++compared;
+      EXPECT_GE(it->second, q * (1.0 - 1e-4)) << "original " << pid[k] << " at snapshot " << name;
+      if (std::string(name) == "002" && it->second > 1.01 * q) ++above_last;
+    }
+  }
+  std::printf("[measured] %zu snapshot stresses compared, %zu survivors' largest stress > 1.01 x the last\n",
+              compared, above_last);
+  EXPECT_GT(above_last, h.survivors / 4);
 }
 
 // The smoke specimen, prepared at the paper's stiffness, sheared at a tenth of it (docs/shear.md,

@@ -285,6 +285,15 @@ std::vector<CrushEvent> read_crush_events(const h5::Group& parent, const std::st
   return ev;
 }
 
+void write_stress_history(h5::Group& parent, const StressHistory& h) {
+  if (!h.active()) return;
+  h5::Group g = parent.create_group("stress_history");
+  g.set_attr("first_step", h.first_step);
+  g.write("id", h.id);
+  g.write("diameter", h.diameter);
+  g.write("q_max", h.q_max);
+}
+
 void write_summary(h5::Group& root, const Apparatus& a) {
   h5::Group c = root.create_group("consolidation");
   const ConsolidationSummary& s = a.consolidation;
@@ -341,6 +350,7 @@ void write_shear_state(h5::Group& root, const Apparatus& a, const json& config,
   st.set_attr("shear_start_volume", a.shear_start_volume);
   st.set_attr("growth_steps", a.fragmentation.params.growth_steps);  // derived at the shear stage's dt
   write_crush_events(st, "crush_table", a.fragmentation.events);
+  write_stress_history(st, a.stress_history);
   {
     h5::Group gg = st.create_group("growing");
     std::vector<std::int64_t> gid, gb, ge;
@@ -569,6 +579,17 @@ void read_state(const std::string& path, const h5::Group& root, Apparatus& a) {
     }
   }
   if (a.stage == Stage::shear && !a.cfg.unbreakable) a.fragmentation.init(sim.particles);
+  a.stress_history = StressHistory{};
+  if (st.has("stress_history")) {
+    const h5::Group hg = st.group("stress_history");
+    auto ids = column<std::int64_t>(hg, "id", kAnyRows);
+    const std::size_t nr = ids.size();
+    a.stress_history.restore(std::move(ids), column<double>(hg, "diameter", nr), column<double>(hg, "q_max", nr),
+                             hg.attr_int64("first_step"));
+  } else if (a.stage == Stage::shear) {
+    // a checkpoint of before 2026-12-24 (night): the record starts here, and says so
+    a.stress_history.begin(P, sim.step_count());
+  }
 
   const h5::Group cg = root.group("consolidation");
   ConsolidationSummary& cs = a.consolidation;
@@ -623,6 +644,7 @@ void write_shear_result(h5::Group& root, const Apparatus& a, const json& config)
   write_series(root, "series", a.shear_series);
   write_snapshots(root, a.snapshots);
   write_crush_events(root, "crush_events", a.fragmentation.events);
+  write_stress_history(root, a.stress_history);
   {
     // Balances and the energy bookkeeping of crushing (docs/shear.md), computed by the apparatus.
     const Balances b = a.balances();

@@ -351,6 +351,7 @@ void Apparatus::advance(bool record) {
   if (record) sim.record_next_step();
   sim.step();
   if (platen.contacts > 0) platen_contacts = platen.contacts;
+  if (stage == Stage::shear) stress_history.update(sim.particles);
   if (crushing && record) fragmentation.sample_overlaps(sim);
   if (stage == Stage::shear) {  // work of the walls on the particles: −F_wall·v_wall·dt
     for (const Wall& w : sim.walls) wall_work -= w.force.dot(w.velocity) * sim.params.dt;
@@ -540,6 +541,9 @@ void Apparatus::begin_shear() {
   shear_start_mass = total_mass();
   shear_start_volume = solid_volume();
   apply_stage_params();  // the shear stage's damping
+  // the stresses at hand (the consolidated specimen's) are the history's first
+  stress_history.begin(sim.particles, sim.step_count());
+  stress_history.update(sim.particles);
   if (cfg.unbreakable) return;
   fragmentation = Fragmentation{};
   fragmentation.params = cfg.crushing;

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "crushbox/core/simulation.hpp"
+#include "crushbox/core/stress_history.hpp"
 #include "crushbox/shear/config.hpp"
 
 namespace crushbox::shear {
@@ -151,6 +152,8 @@ class Apparatus {
   std::int64_t crush[4] = {0, 0, 0, 0};
   // Crushing (shear stage, unless cfg.unbreakable): events, growing children, strengths.
   Fragmentation fragmentation;
+  // Every original's largest octahedral shear stress in shear, breakable or not.
+  StressHistory stress_history;
   double wall_work = 0;               // work of the walls on the particles in shear [J]
   double damping_work = 0;            // work of local damping on the particles in shear [J]
   double shear_start_mass = 0;        // Σ physical masses at the start of shear [kg]
