@@ -227,6 +227,19 @@ def weakest_strength_ratio(fraction: float, m: float, d: float, d0: float) -> fl
     return (d0 / d) ** (3.0 / m) * (-math.log1p(-fraction)) ** (1.0 / m)
 
 
+def weibull_crushed_fraction(q_max: np.ndarray, diameter: np.ndarray, q0: float, m: float,
+                             d0: float) -> float:
+    """Expected fraction [-] of originals crushed by stress histories Q_i [Pa] (each particle's
+    largest octahedral shear stress) under Weibull survival exp(−(d/d0)³·(Q_i/q0)^m): the mean
+    over particles of 1 − exp(−(d_i/d0)³·(Q_i/q0)^m); q0 [Pa], d and d0 [m]. On an unbreakable
+    specimen's histories, what a group of strength q0 would crush without cascades."""
+    q = np.asarray(q_max, dtype=float)
+    if q.size == 0:
+        raise ValueError("no stress histories")
+    x = (np.asarray(diameter, dtype=float) / d0) ** 3 * (q / q0) ** m
+    return float(np.mean(-np.expm1(-x)))
+
+
 def crushed_fraction(event_generation: np.ndarray, original_count: int) -> float:
     """Fraction [-] of the original particles crushed (at least once): crush events whose
     parent is of generation 0, over the original count (each original crushes at most once,

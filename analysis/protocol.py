@@ -63,6 +63,10 @@ def measures(s: dict) -> dict[str, tuple[float | None, str]]:
         # does the servo hold the axial stress (the claims' run check of the same name)?
         "servo_mean_abs_deviation": ((s.get("servo") or {}).get("mean_abs_deviation"), "-"),
     }
+    if s.get("unbreakable"):
+        # what a group of strength q0 would crush on these stress histories, without cascades
+        for q0, f in ((s.get("stress_history") or {}).get("weibull_crushed_fraction") or {}).items():
+            out[f"weibull_crushed_q{q0}"] = (f, "-")
     if not s.get("unbreakable"):
         for row in c.get("crushed_fraction_by", []):
             u = row["displacement_m"]

@@ -48,6 +48,9 @@ class ShearResult:
     # /crushing attributes: mass and volume balances, energy bookkeeping, growing children,
     # inertial number of the smallest particles (empty for results of older engines).
     crushing_summary: dict = field(default_factory=dict)
+    # /stress_history: every original's id, diameter [m] and largest octahedral shear stress
+    # in shear q_max [Pa] (empty for results of engines before 2026-12-24, night)
+    stress_history: dict[str, np.ndarray] = field(default_factory=dict)
 
     # Convenience views of the resolved config (the engine echoes every key).
     @property
@@ -140,4 +143,5 @@ def load_result(path: str | Path) -> ShearResult:
             crush_events=_crush_events(f),
             provenance=_attrs(f["provenance"]) if "provenance" in f else {},
             crushing_summary=_attrs(f["crushing"]) if "crushing" in f else {},
+            stress_history=_datasets(f["stress_history"]) if "stress_history" in f else {},
         )

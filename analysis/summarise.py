@@ -126,6 +126,19 @@ def _peak_residual(u: np.ndarray, tau: np.ndarray, sigma: float, params: dict) -
             "residual": {"tau_Pa": _f(tau_res), "ratio": _f(metrics.stress_ratio(tau_res, sigma))}}
 
 
+def _stress_history(r: ShearResult, params: dict) -> dict | None:
+    h = r.stress_history
+    if not h:
+        return None
+    c = r.config.get("crushing") or {}
+    m, d0 = float(c.get("weibull_modulus", 3.3)), float(c.get("d0_mm", 3.0)) * 1e-3
+    q = np.asarray(h["q_max"], dtype=float)
+    return {"originals": int(len(q)), "q_max_median_Pa": _f(np.median(q)),
+            "weibull_crushed_fraction": {
+                f"{q0:.2f}": _f(metrics.weibull_crushed_fraction(q, h["diameter"], q0 * 1e6, m, d0))
+                for q0 in params["stress_history_q0_MPa"]}}
+
+
 def summarise(r: ShearResult, params: dict) -> dict:
     """The summary dict of one result (see the module docstring for units)."""
     s = r.series
@@ -233,6 +246,9 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "coordination": None if "coordination" not in s else {
             "initial": _f(s["coordination"][0]),
             "mean_after_ramp": _f(metrics.mean_over_shear(u, s["coordination"], 1e-3 * ramp_mm))},
+        # Weibull expectation on the originals' stress histories (docs/shear.md, "Stress
+        # histories"), per reference q0; on an unbreakable run, the crushing without cascades
+        "stress_history": _stress_history(r, params),
         # Solid volume after / before shear: fragments conserve volume once grown (docs/spec.md §2.3).
         "volume_balance": _f(np.sum(final_d ** 3) / np.sum((2 * initial["r"]) ** 3))
         if initial is not None else None,

@@ -27,6 +27,10 @@ analysis:
   # crushing (Fig. 10's separation needs crushing to move tau; 36 of 3,611 is the least the
   # paper's Fig. 7 would show as a visible cluster). The first event is kept as context.
   onset_fraction: 0.01
+  # Reference strengths q0 [MPa] at which the summaries evaluate the Weibull expectation of
+  # the crushed fraction on a run's stress histories (docs/shear.md, "Stress histories"):
+  # the paper's weakest and strongest groups.
+  stress_history_q0_MPa: [3.0, 5.5]
   # A crush event is "along" a line if the line passes through the crushed particle: its
   # centre within one original particle radius (2.5 mm) of the box diagonal / shear plane.
   diagonal_band_mm: 2.5

@@ -256,6 +256,30 @@ def test_weakest_strength_ratio_is_the_weibull_quantile():
     assert math.exp(-(5 / 3) ** 3 * q ** 3.3) == pytest.approx(0.95)
 
 
+def test_weibull_crushed_fraction_inverts_the_weakest_strength_quantile():
+    # every original of 5 mm sees the stress below which the weakest 5 % of strengths lie:
+    # 5 % are expected to crush
+    q = 5.5e6 * metrics.weakest_strength_ratio(0.05, 3.3, 5e-3, 3e-3)
+    assert metrics.weibull_crushed_fraction(np.full(100, q), np.full(100, 5e-3), 5.5e6, 3.3, 3e-3) == \
+        pytest.approx(0.05, rel=1e-12)
+    # at Q = q0 and d = d0: 1 − 1/e; no stress: none; a mean over particles, not of stresses
+    assert metrics.weibull_crushed_fraction(np.array([3e6]), np.array([3e-3]), 3e6, 3.3, 3e-3) == \
+        pytest.approx(1 - math.exp(-1))
+    mixed = metrics.weibull_crushed_fraction(np.array([0.0, 3e6]), np.array([3e-3, 3e-3]), 3e6, 3.3, 3e-3)
+    assert mixed == pytest.approx((1 - math.exp(-1)) / 2)
+    # against sampled Weibull strengths (the engine's law, docs/spec.md §2.2): crushed iff
+    # q_lim = q0·(d/d0)^(−3/m)·(−ln U)^(1/m) ≤ Q; 200,000 draws, 4 sd of a binomial proportion
+    rng = np.random.default_rng(5)
+    Q = rng.uniform(0.5e6, 4e6, 200_000)
+    d = rng.choice([5e-3, 3.15e-3], 200_000)
+    q_lim = 5.5e6 * (d / 3e-3) ** (-3 / 3.3) * (-np.log(rng.uniform(1e-300, 1, 200_000))) ** (1 / 3.3)
+    sampled = float(np.mean(q_lim <= Q))
+    expected = metrics.weibull_crushed_fraction(Q, d, 5.5e6, 3.3, 3e-3)
+    assert abs(sampled - expected) < 4 * math.sqrt(expected * (1 - expected) / len(Q))
+    with pytest.raises(ValueError):
+        metrics.weibull_crushed_fraction(np.zeros(0), np.zeros(0), 3e6, 3.3, 3e-3)
+
+
 def test_mean_over_shear_is_the_displacement_mean_after_the_start():
     u = np.linspace(0.0, 10e-3, 101)            # evenly spaced rows, as the engine writes them
     y = 2.0 + 100.0 * u                          # linear: mean over [2, 10] mm is its midpoint value

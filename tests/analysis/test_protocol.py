@@ -71,6 +71,17 @@ def test_the_servo_deviation_is_a_measure_where_the_summary_has_it():
     assert protocol.measures(s)["servo_mean_abs_deviation"] == (0.078, "-")
 
 
+def test_an_unbreakable_run_carries_the_weibull_expectation_of_its_stress_histories():
+    s = summary(1, 0.7, True)
+    assert not any(k.startswith("weibull_crushed") for k in protocol.measures(s))   # older summaries
+    s["stress_history"] = {"originals": 3611, "weibull_crushed_fraction": {"3.00": 0.031, "5.50": 0.006}}
+    m = protocol.measures(s)
+    assert m["weibull_crushed_q3.00"] == (0.031, "-") and m["weibull_crushed_q5.50"] == (0.006, "-")
+    b = summary(1, 0.7, False)
+    b["stress_history"] = s["stress_history"]   # a breakable run's histories end at its crushes
+    assert not any(k.startswith("weibull_crushed") for k in protocol.measures(b))
+
+
 def _write(tmp_path, name, peaks):
     p = tmp_path / name
     p.write_text(protocol.to_csv(protocol.table([summary(k + 1, x) for k, x in enumerate(peaks)])))

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import h5py
 import numpy as np
@@ -82,6 +83,12 @@ def make_result(path, crush=True):
             e["growth_work"] = np.array([1e-6, 2e-6, 3e-6])
             e["kinetic_energy_injected"] = np.array([1e-7, 1e-7, 1e-7])
             e["max_overlap_ratio"] = np.array([0.01, 0.02, 0.03])
+        # 8 originals: two at their strength's scale, the others unloaded
+        sh = f.create_group("stress_history")
+        sh.attrs["first_step"] = 0
+        sh["id"] = np.arange(8)
+        sh["diameter"] = np.full(8, 3e-3)
+        sh["q_max"] = np.array([3e6, 5.5e6] + [0.0] * 6)
         f.create_group("provenance").attrs.update(start_utc="2026-01-01T00:00:00Z",
                                                   end_utc="2026-01-01T01:00:30Z", threads=2)
 
@@ -98,6 +105,11 @@ def test_summary_numbers(tmp_path):
     assert s["residual"]["tau_Pa"] == pytest.approx(1e5)
     assert s["height_change"]["final_m"] == pytest.approx(-1e-3)
     cr = s["crushing"]
+    # d = d0: 1 − exp(−(Q/q0)^m) per original, over the 8 originals
+    e = s["stress_history"]["weibull_crushed_fraction"]
+    assert s["stress_history"]["originals"] == 8
+    assert e["3.00"] == pytest.approx((1 - math.exp(-1) + 1 - math.exp(-(5.5 / 3.0) ** 3.3)) / 8)
+    assert e["5.50"] == pytest.approx((1 - math.exp(-(3.0 / 5.5) ** 3.3) + 1 - math.exp(-1)) / 8)
     assert cr["events"] == 3 and cr["events_by_generation"] == [2, 1, 0, 0]
     assert cr["onset_displacement_m"] == pytest.approx(2e-3)
     # the collective onset: 1 % of 8 originals = 1 original (the child's crush does not
