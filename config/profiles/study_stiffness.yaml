@@ -33,7 +33,8 @@ compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_gr
           [study_growth/z07g45, p1z07g45], [z07g450, p1z07g45], [study_scatter/a00, p1a00], [a00, p1a00],
           [v50z07g450, v100z07g450], [study_growth/v50z07g45, v50z07g450],
           [z07g450, z07g450p25], [study_growth/z07g45p25, z07g450p25],
-          [z07g450, a01z07g450], [study_growth/a01z07g45, a01z07g450]]
+          [z07g450, a01z07g450], [study_growth/a01z07g45, a01z07g450], [v100a00, a00],
+          [study_scatter/v100a00, v100a00]]
 series:
   z07g450rate: {z07g450: 200 mm/s, v100z07g450: 100 mm/s, v50z07g450: 50 mm/s}
 
@@ -79,6 +80,11 @@ variants:
   a00:
     groups: [unbreakable]
     shear: {local_damping: 0.0}
+# and at half the rate: are the stiff specimen's stress histories (its originals' largest
+# octahedral stresses, /stress_history) a dynamic effect that slowing the shear reduces?
+  v100a00:
+    groups: [unbreakable]
+    shear: {velocity_mm_s: 100, local_damping: 0.0}
 # and the breakable side: q0 = 5.5 MPa with the crushing zone at 0.7, growth 4.5 ms as the
 # default profile's
   z07b:
