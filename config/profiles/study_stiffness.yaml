@@ -34,7 +34,7 @@ compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_gr
           [v50z07g450, v100z07g450], [study_growth/v50z07g45, v50z07g450],
           [z07g450, z07g450p25], [study_growth/z07g45p25, z07g450p25],
           [z07g450, a01z07g450], [study_growth/a01z07g45, a01z07g450], [v100a00, a00],
-          [study_scatter/v100a00, v100a00], [v50a00, v100a00]]
+          [study_scatter/v100a00, v100a00], [v50a00, v100a00], [v25a00, v50a00]]
 series:
   z07g450rate: {z07g450: 200 mm/s, v100z07g450: 100 mm/s, v50z07g450: 50 mm/s}
 
@@ -88,6 +88,9 @@ variants:
   v50a00:
     groups: [unbreakable]
     shear: {velocity_mm_s: 50, local_damping: 0.0}
+  v25a00:
+    groups: [unbreakable]
+    shear: {velocity_mm_s: 25, local_damping: 0.0}
 # and the breakable side: q0 = 5.5 MPa with the crushing zone at 0.7, growth 4.5 ms as the
 # default profile's
   z07b:
