@@ -67,7 +67,7 @@ def measures(s: dict) -> dict[str, tuple[float | None, str]]:
         # what a group of strength q0 would crush on these stress histories, without cascades
         for q0, f in ((s.get("stress_history") or {}).get("weibull_crushed_fraction") or {}).items():
             out[f"weibull_crushed_q{q0}"] = (f, "-")
-    if not s.get("unbreakable"):
+    else:
         for row in c.get("crushed_fraction_by", []):
             u = row["displacement_m"]
             if u and u > 0:

@@ -130,7 +130,7 @@ def _stress_history(r: ShearResult, params: dict) -> dict | None:
     h = r.stress_history
     if not h:
         return None
-    c = r.config.get("crushing") or {}
+    c = r.crushing
     m, d0 = float(c.get("weibull_modulus", 3.3)), float(c.get("d0_mm", 3.0)) * 1e-3
     q = np.asarray(h["q_max"], dtype=float)
     return {"originals": int(len(q)), "q_max_median_Pa": _f(np.median(q)),
