@@ -148,6 +148,11 @@ variants:
   v400a00:
     groups: [unbreakable]
     shear: {velocity_mm_s: 400, local_damping: 0.0}
+# and at 50 mm/s, the level study_stiffness's x 1 series (v100a00, v50a00, v25a00) is held
+# against
+  v50a00:
+    groups: [unbreakable]
+    shear: {velocity_mm_s: 50, local_damping: 0.0}
   z07b:
     groups: [q5.50]
     shear: {local_damping: 0.0, crush_damping: 0.7}
@@ -160,4 +165,5 @@ compare: [[start0, start05], [ensemble, v400], [ensemble, g45], [g45, v100], [g4
           [a01b, v400a01b], [a01b15, a01b], [v100a01b, a01b], [a01, a03], [a01b, a03b], [a03, v400a03], [v100a03b, a03b],
           [a03, a03lay], [a01, a03lay], [a03lay, v400a03lay], [a03b, a03blay], [a01b, a03blay], [v100a03blay, a03blay],
           [v100a03, a03], [a03b, v400a03b], [v50a03, v100a03], [cd02, v400cd02],
-          [v100a00, a00], [a00, v400a00], [a03, a00], [v100z07b, z07b], [a03b, z07b]]
+          [v100a00, a00], [a00, v400a00], [a03, a00], [v100z07b, z07b], [a03b, z07b],
+          [v50a00, v100a00]]
