@@ -51,6 +51,7 @@ def test_the_profiles_use_only_engine_keys(profile):
     ({"main": {"run": {"specimen": {"gradation": [{"size_mm": 4, "percent_passing": 0},
                                                   {"size_m": 6, "percent_passing": 100}]}}}},
      "main.run.specimen.gradation[1].size_m"),
+    ({"main": {"shear_by_group": {"q3.00": {"velocty_mm_s": 100}}}}, "main.shear_by_group.q3.00.velocty_mm_s"),
 ])
 def test_a_misspelt_key_is_named_where_the_profile_has_it(overlay, key):
     errors = plan("smoke", overlay).engine_key_errors(KEYS)

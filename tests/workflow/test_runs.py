@@ -172,6 +172,37 @@ def test_seeds_by_group_shears_a_group_on_fewer_specimens():
             Plan(cfg)
 
 
+def test_shear_by_group_gives_one_group_its_own_shear_on_the_shared_specimens():
+    base = load("default")
+    cfg = copy.deepcopy(base)
+    cfg["main"]["shear_by_group"] = {"q3.00": {"velocity_mm_s": 100}}
+    cfg["rate"] = {"enabled": True, "groups": ["q3.00", "q5.50"], "axial_stress_kPa": 150, "factors": [0.5, 1.0]}
+    plan, ref = Plan(cfg), Plan(base)
+    # the specimens do not change: same states, same prepare configs
+    assert plan.states == ref.states
+    v = {(e["group"], e["sigma_kPa"], e["kind"], e["velocity_factor"]): e for e in plan.runs if e["alias_of"] is None}
+    for sigma in (150, 200, 250, 300):
+        e = v[("q3.00", sigma, "main", 1.0)]
+        # given at the reference stress (250 kPa) and held at the same inertial number: 100 * sqrt(sigma/250)
+        expect = round(100 * (sigma / 250) ** 0.5, 1)
+        assert e["config"]["shear"]["velocity_mm_s"] == e["shear_velocity_mm_s"] == expect
+        other = v[("q5.50", sigma, "main", 1.0)]
+        assert other["config"] == next(r for r in ref.runs if r["name"] == other["name"])["config"]
+        assert other["shear_velocity_mm_s"] == round(200 * (sigma / 250) ** 0.5, 1)
+        # the rest of the shear section is main.run's
+        assert {k: x for k, x in e["config"]["shear"].items() if k != "velocity_mm_s"} == \
+            {k: x for k, x in other["config"]["shear"].items() if k != "velocity_mm_s"}
+    # every seed's run of the group takes it, and the rate test scales the group's own velocity
+    assert all(e["shear_velocity_mm_s"] == round(100 * (e["sigma_kPa"] / 250) ** 0.5, 1)
+               for e in plan.runs if e["group"] == "q3.00" and e["kind"] in ("main", "ensemble"))
+    half = v[("q3.00", 150, "rate", 0.5)]
+    assert half["config"]["shear"]["velocity_mm_s"] == half["shear_velocity_mm_s"] == 0.5 * 77.5
+    assert next(e for e in plan.runs if e["name"] == "rate_q3.00_s150_x1")["alias_of"] == "q3.00_s150"
+    cfg["main"]["shear_by_group"] = {"q9.99": {"velocity_mm_s": 100}}
+    with pytest.raises(ValueError, match="main.shear_by_group: q9.99 not in main.groups"):
+        Plan(cfg)
+
+
 def test_the_rate_test_shears_each_listed_seed_and_aliases_the_main_runs():
     cfg = copy.deepcopy(load())
     cfg["main"]["seeds"] = [1, 2, 3]

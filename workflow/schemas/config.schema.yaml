@@ -95,6 +95,16 @@ properties:
           minItems: 1
           uniqueItems: true
           items: {type: integer, minimum: 0}
+      shear_by_group:
+        description: >-
+          shear-stage engine keys of one group over main.run.shear, in every run of that
+          group on the main specimens (the specimens are shared, so only the shear stage can
+          differ); a velocity here is, like main.run's, the one at
+          main.inertial_number_reference_kPa. Why the default profile shears a group at its
+          own velocity: docs/protocol.md, section 5
+        type: object
+        propertyNames: {$ref: "#/definitions/group"}
+        additionalProperties: {type: object}
       inertial_number_reference_kPa:
         description: >-
           hold the inertial number I = (v/h)·d·√(ρ/σ) of the main matrix: run.shear.velocity_mm_s

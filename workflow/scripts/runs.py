@@ -11,6 +11,8 @@ Names (docs/workflow.md):
            validation_s{sigma}      validation box
   runs     {group}_s{sigma}                     kind main (the main seed)
            {group}_s{sigma}_seed{n}             kind ensemble (the main matrix of seed n of main.seeds)
+           (every run of a group on the main specimens takes main.shear_by_group's shear keys
+           of that group over main.run's)
            validation_s{sigma}                  kind validation
            rate_{group}_s{sigma}_x{factor}[_seed{n}]  kind rate (factor 1 = the main run, if any)
            scaling_{group}_s{sigma}_off         kind scaling (on = the main run, if any)
@@ -116,15 +118,27 @@ class Plan:
         return f"{self.root}/summaries/{name}.json"
 
     # -- configs ----------------------------------------------------------------------
+    def _velocity_at(self, section: str, v: float, sigma) -> float:
+        """A velocity [mm/s] given at the section's reference stress, at sigma (unchanged
+        without main.inertial_number_reference_kPa)."""
+        ref = self.config[section].get("inertial_number_reference_kPa")
+        return v if ref is None else velocity_at_equal_inertial_number(v, float(ref), float(sigma))
+
     def _base(self, section: str, sigma, seed: int, description: str) -> dict:
         cfg = {"description": description, "seed": int(seed), "axial_stress_kPa": sigma}
         cfg = deep_merge(cfg, self.config[section].get("run", {}))
-        ref = self.config[section].get("inertial_number_reference_kPa")
-        if ref is not None:
+        if self.config[section].get("inertial_number_reference_kPa") is not None:
             shear = cfg.setdefault("shear", {})
-            shear["velocity_mm_s"] = velocity_at_equal_inertial_number(
-                float(shear.get("velocity_mm_s", 50.0)), float(ref), float(sigma))
+            shear["velocity_mm_s"] = self._velocity_at(section, float(shear.get("velocity_mm_s", 50.0)), sigma)
         return cfg
+
+    def _group_shear(self, group: str, sigma) -> dict:
+        """main.shear_by_group's shear keys of a group, its velocity at sigma like
+        main.run's (the specimens are shared: only the shear stage differs by group)."""
+        over = copy.deepcopy((self.config["main"].get("shear_by_group") or {}).get(group) or {})
+        if "velocity_mm_s" in over:
+            over["velocity_mm_s"] = self._velocity_at("main", float(over["velocity_mm_s"]), sigma)
+        return over
 
     def _crushing(self, group: str, scaling: bool | None = None) -> dict | None:
         q0 = group_q0(group)
@@ -151,6 +165,9 @@ class Plan:
     def _shear_entry(self, name, kind, group, sigma, seed, factor=1.0, scaling=None) -> dict:
         state = self._main_state(sigma, seed)
         cfg = copy.deepcopy(self.states[state])
+        over = self._group_shear(group, sigma)
+        if over:
+            cfg["shear"] = deep_merge(cfg.get("shear", {}), over)
         v0 = float(cfg.get("shear", {}).get("velocity_mm_s", 50.0))
         cfg["description"] = f"{self.profile}: {kind} run {name}"
         if factor != 1.0:
@@ -232,6 +249,11 @@ class Plan:
             raise ValueError(f"main.seeds_by_group: {', '.join(extra)} not in main.groups")
         return out
 
+    def _check_shear_by_group(self) -> None:
+        extra = sorted(set(self.config["main"].get("shear_by_group") or {}) - set(self.config["main"]["groups"]))
+        if extra:
+            raise ValueError(f"main.shear_by_group: {', '.join(extra)} not in main.groups")
+
     def _build(self) -> None:
         c = self.config
         seed = int(c["seed"])
@@ -239,6 +261,7 @@ class Plan:
         primary = seed if seed in seeds else seeds[0]
         main = {}
         group_seeds = self.group_seeds(primary)
+        self._check_shear_by_group()
         for n in [primary] + [n for n in seeds if n != primary]:
             for sigma in c["main"]["axial_stresses_kPa"]:
                 for group in c["main"]["groups"]:
@@ -354,6 +377,8 @@ class Plan:
             if isinstance(c.get(section), dict) and "run" in c[section]:
                 errors += unknown_keys(c[section]["run"], keys, f"{section}.run")
         errors += unknown_keys(c.get("crushing", {}), keys["crushing"], "crushing")
+        for group, over in ((c.get("main") or {}).get("shear_by_group") or {}).items():
+            errors += unknown_keys(over, keys["shear"], f"main.shear_by_group.{group}")
         for vname, over in (c.get("variants") or {}).items():
             errors += unknown_keys({k: v for k, v in over.items() if k not in VARIANT_PLAN_KEYS}, keys,
                                    f"variants.{vname}")
