@@ -180,3 +180,35 @@ def test_plan_errors_are_workflow_errors(tmp_path):
     bad.write_text("vtk: {runs: [no_such_run]}\n")
     r = dry_run("config/profiles/smoke.yaml", str(bad))
     assert r.returncode != 0 and "vtk.runs" in r.stdout + r.stderr
+
+
+TREND = """trends:
+  rate:
+    x_label: shear velocity [mm/s]
+    log_x: true
+    measures: [weibull_crushed_q5.50]
+    lines:
+      x 1: {study_stiffness/a00: 200, %s: 100}
+      x 0.1: {study_scatter/a00: 200}
+"""
+
+
+def test_a_trend_reads_finished_tables_and_plans_no_run(tmp_path):
+    """PROFILE/TABLE, this profile's too, is the committed copy on a machine without the
+    result; a plain name is this profile's own table, made from its runs."""
+    for second, shears in (("study_stiffness/v100a00", 0), ("v100a00", 3)):
+        path = tmp_path / "trend.yaml"
+        path.write_text(TREND % second)
+        r = snakemake("-n", "--cores", "2", "--quiet", "rules", "--configfile", "config/profiles/study_stiffness.yaml",
+                      str(path), "--config", "profile=dryrun_trend", "--", "trends")
+        assert r.returncode == 0, r.stdout + r.stderr
+        c = job_counts(r.stdout + r.stderr)
+        assert c["protocol_trend"] == 1 and c.get("shear", 0) == shears, c
+
+
+def test_a_trend_must_name_tables_of_the_profile_or_of_a_study(tmp_path):
+    path = tmp_path / "trend.yaml"
+    path.write_text(TREND % "v99a00")
+    r = snakemake("-n", "--cores", "2", "--quiet", "rules", "--configfile", "config/profiles/study_stiffness.yaml",
+                  str(path), "--config", "profile=dryrun_trend", "--", "trends")
+    assert r.returncode != 0 and "trends.rate.lines.x 1: 'v99a00' is neither a table" in r.stdout + r.stderr

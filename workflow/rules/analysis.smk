@@ -211,6 +211,36 @@ rule protocol_series:
         "{params.py} {input.script} {input.tables} --names {params.names} -o {output.png} > {log} 2>&1"
 
 
+rule protocol_trend:
+    # One figure of measures against a study parameter over finished tables (`trends` in the
+    # profile), with the table of its points and the file each came from.
+    input:
+        tables=lambda w: protocol_trend_files(w.name),
+        script="figures/protocol_trend.py",
+    output:
+        png=f"{P}/protocol/trend_{{name}}.png",
+        pdf=f"{P}/protocol/trend_{{name}}.pdf",
+        md=f"{P}/protocol/trend_{{name}}.md",
+    wildcard_constraints:
+        name="[a-z][a-z0-9]*",
+    params:
+        py=sys.executable,
+        spec=lambda w: shlex.quote(json.dumps(protocol_trend_spec(w.name))),
+        title=lambda w: shlex.quote(f"{config['profile']}: trend {w.name}"),
+    log:
+        f"{P}/logs/protocol/trend_{{name}}.log",
+    shell:
+        "{params.py} {input.script} --spec {params.spec} --title {params.title} -o {output.png} --md {output.md} > {log} 2>&1"
+
+
+rule trends:
+    # Target: every trend of the profile. Apart from `protocol`, since a trend reads finished
+    # tables, another study's (or this one's, as PROFILE/TABLE) committed copy where this
+    # machine has no result of its own.
+    input:
+        protocol_trend_outputs(),
+
+
 rule protocol:
     # Target of a protocol study profile: every table, comparison and series.
     input:

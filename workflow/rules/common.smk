@@ -95,15 +95,52 @@ def protocol_series_labels(name):
                     for t in protocol_series_tables(name))
 
 
+def study_table_file(other, table, suffix):
+    """A study's finished table file (TABLE + suffix: ".csv", "_curves.csv"):
+    results/OTHER/protocol/ when this machine ran that study, else the copy committed in
+    docs/protocol/OTHER/."""
+    own = os.path.join(os.path.dirname(P), f"{other}/protocol/{table}{suffix}")
+    committed = f"docs/protocol/{other}/{table}{suffix}"
+    if os.path.exists(own) or not os.path.exists(committed):
+        return own
+    return committed
+
+
 def protocol_study_file(suffix):
-    """Another study's table file (TABLE + suffix: ".csv", "_curves.csv") for the rules that
-    compare with it: results/OTHER/protocol/ when this machine ran that study, else the copy
-    committed in docs/protocol/OTHER/."""
-    def path(wildcards):
-        name = f"{wildcards.other}/protocol/{wildcards.a}{suffix}"
-        own = os.path.join(os.path.dirname(P), name)
-        committed = f"docs/protocol/{wildcards.other}/{wildcards.a}{suffix}"
-        if os.path.exists(own) or not os.path.exists(committed):
-            return own
-        return committed
-    return path
+    """Another study's table file for the rules that compare with it (study_table_file)."""
+    return lambda wildcards: study_table_file(wildcards.other, wildcards.a, suffix)
+
+
+def protocol_trend_spec(name):
+    """The profile's trend `name` as protocol_trend.py's spec: each point's table is this
+    profile's (TABLE: its result here) or a finished table of a study (PROFILE/TABLE, this
+    profile's too: study_table_file)."""
+    t = (config.get("trends") or {}).get(name)
+    if t is None:
+        raise WorkflowError(f"trends.{name}: no such trend in profile {config['profile']}")
+    known = ["ensemble"] + list(config.get("variants") or {})
+    lines = []
+    for label, pts in t["lines"].items():
+        points = []
+        for table, x in pts.items():
+            if "/" in table:
+                other, a = table.split("/", 1)
+                file = study_table_file(other, a, ".csv")
+            elif table in known:
+                file = f"{P}/protocol/{table}.csv"
+            else:
+                raise WorkflowError(f"trends.{name}.lines.{label}: {table!r} is neither a table of this "
+                                    f"profile ({', '.join(known)}) nor PROFILE/TABLE")
+            points.append({"table": table, "x": x, "file": file})
+        lines.append({"label": str(label), "points": points})
+    return {"x_label": t["x_label"], "log_x": bool(t.get("log_x", False)), "measures": t["measures"],
+            "lines": lines}
+
+
+def protocol_trend_files(name):
+    return sorted({p["file"] for line in protocol_trend_spec(name)["lines"] for p in line["points"]})
+
+
+def protocol_trend_outputs():
+    """The profile's trends (target `trends`): figure and table of each."""
+    return [f"{P}/protocol/trend_{name}.{ext}" for name in config.get("trends") or {} for ext in ("png", "md")]

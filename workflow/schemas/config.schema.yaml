@@ -269,6 +269,35 @@ properties:
           minProperties: 2
           propertyNames: {pattern: "^[a-z][a-z0-9]*$"}
           additionalProperties: {type: string}
+  trends:
+    description: >-
+      named trends: measures of finished protocol tables against a study parameter, one line
+      per label, each a mapping of table to the parameter's value (rule protocol_trend,
+      target `trends`: protocol/trend_NAME.png and .md). A table is this profile's (TABLE) or
+      a study's finished one (PROFILE/TABLE, this profile's too: its result on this machine,
+      else the copy committed in docs/protocol/PROFILE/)
+    type: object
+    propertyNames: {pattern: "^[a-z][a-z0-9]*$"}
+    additionalProperties:
+      type: object
+      additionalProperties: false
+      required: [x_label, measures, lines]
+      properties:
+        x_label: {type: string, minLength: 1}
+        log_x: {type: boolean}
+        measures:
+          type: array
+          minItems: 1
+          uniqueItems: true
+          items: {type: string, pattern: "^[a-z][a-z0-9_.]*$"}
+        lines:
+          type: object
+          minProperties: 1
+          additionalProperties:
+            type: object
+            minProperties: 1
+            propertyNames: {pattern: "^([a-z][a-z0-9_]*/)?[a-z][a-z0-9]*$"}
+            additionalProperties: {type: number}
   fragments:
     description: arguments of `crushbox fragments` for Fig. 6
     type: object
