@@ -119,7 +119,7 @@ def plot(spec: dict, cells: list[tuple], rows: list[dict], out: Path) -> list[Pa
             if r_i == 0 and c_i == 0:
                 ax.legend(fontsize="small")
     style.note(fig, "seed-ensemble means, error bars ±2 standard errors")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.05 / len(cells), 1, 1))  # room for the note under the axis labels
     return style.save_figure(fig, out.parent, out.stem)
 
 

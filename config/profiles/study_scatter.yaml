@@ -149,9 +149,10 @@ variants:
     groups: [unbreakable]
     shear: {velocity_mm_s: 400, local_damping: 0.0}
 # and at 50 mm/s, the level study_stiffness's x 1 series (v100a00, v50a00, v25a00) is held
-# against
+# against; three seeds, as that series has
   v50a00:
     groups: [unbreakable]
+    seeds: [1, 2, 3]
     shear: {velocity_mm_s: 50, local_damping: 0.0}
   z07b:
     groups: [q5.50]

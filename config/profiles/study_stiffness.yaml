@@ -38,6 +38,26 @@ compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_gr
           [study_scatter/v100a00, v25a00]]
 series:
   z07g450rate: {z07g450: 200 mm/s, v100z07g450: 100 mm/s, v50z07g450: 50 mm/s}
+# The rate series of both stiffnesses in the measures that decide the stiffness test
+# (docs/protocol.md, section 4, continued), over the finished tables: `-- trends`
+trends:
+  unbreakablerate:
+    x_label: shear velocity [mm/s]
+    log_x: true
+    measures: [weibull_crushed_q5.50, weibull_crushed_q3.00, coordination_mean, peak_ratio, final_height_change_mm]
+    lines:
+      x 1: {study_stiffness/a00: 200, study_stiffness/v100a00: 100, study_stiffness/v50a00: 50,
+            study_stiffness/v25a00: 25}
+      x 0.1: {study_scatter/v400a00: 400, study_scatter/a00: 200, study_scatter/v100a00: 100,
+              study_scatter/v50a00: 50}
+  breakablerate:
+    x_label: shear velocity [mm/s]
+    log_x: true
+    measures: [crushed_fraction_by_8.8mm, peak_ratio, final_height_change_mm]
+    lines:
+      x 1, growth 45 ms: {study_stiffness/z07g450: 200, study_stiffness/v100z07g450: 100,
+                          study_stiffness/v50z07g450: 50}
+      x 0.1, growth 4.5 ms: {study_growth/z07g45: 200, study_growth/v100z07g45: 100, study_growth/v50z07g45: 50}
 
 # Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with

@@ -101,7 +101,7 @@ def test_manifest_command_parses(profile):
 
 
 @pytest.mark.parametrize("profile, shears, compares, study_compares", [
-    ("study_scatter", 180, 29, 0), ("study_start", 6, 1, 0), ("study_stiffness", 59, 11, 14),
+    ("study_scatter", 178, 29, 0), ("study_start", 6, 1, 0), ("study_stiffness", 59, 11, 14),
     ("study_growth", 135, 27, 0)])
 def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     """A protocol study plans its prepares, shears, tables and comparisons (a comparison with
