@@ -35,7 +35,7 @@ compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_gr
           [z07g450, z07g450p25], [study_growth/z07g45p25, z07g450p25],
           [z07g450, a01z07g450], [study_growth/a01z07g45, a01z07g450], [v100a00, a00],
           [study_scatter/v100a00, v100a00], [v50a00, v100a00], [v25a00, v50a00],
-          [study_scatter/v100a00, v25a00]]
+          [study_scatter/v100a00, v25a00], [study_scatter/v50a00, v25a00]]
 series:
   z07g450rate: {z07g450: 200 mm/s, v100z07g450: 100 mm/s, v50z07g450: 50 mm/s}
 # The rate series of both stiffnesses in the measures that decide the stiffness test

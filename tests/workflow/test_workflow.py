@@ -7,6 +7,7 @@ import subprocess
 from pathlib import Path
 
 import pytest
+import yaml
 
 REPO = Path(__file__).resolve().parents[2]
 SNAKEMAKE = shutil.which("snakemake")
@@ -101,7 +102,7 @@ def test_manifest_command_parses(profile):
 
 
 @pytest.mark.parametrize("profile, shears, compares, study_compares", [
-    ("study_scatter", 178, 29, 0), ("study_start", 6, 1, 0), ("study_stiffness", 59, 11, 14),
+    ("study_scatter", 178, 29, 0), ("study_start", 6, 1, 0), ("study_stiffness", 59, 11, 15),
     ("study_growth", 135, 27, 0)])
 def test_protocol_study_dry_run(profile, shears, compares, study_compares):
     """A protocol study plans its prepares, shears, tables and comparisons (a comparison with
@@ -203,7 +204,9 @@ def test_a_trend_reads_finished_tables_and_plans_no_run(tmp_path):
                       str(path), "--config", "profile=dryrun_trend", "--", "trends")
         assert r.returncode == 0, r.stdout + r.stderr
         c = job_counts(r.stdout + r.stderr)
-        assert c["protocol_trend"] == 1 and c.get("shear", 0) == shears, c
+        own = yaml.safe_load((REPO / "config/profiles/study_stiffness.yaml").read_text()).get("trends") or {}
+        # the overlay's trend beside the profile's own, which read committed tables only
+        assert c["protocol_trend"] == 1 + len(own) and c.get("shear", 0) == shears, c
 
 
 def test_a_trend_must_name_tables_of_the_profile_or_of_a_study(tmp_path):
