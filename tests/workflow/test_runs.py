@@ -196,7 +196,7 @@ def test_shear_by_group_gives_one_group_its_own_shear_on_the_shared_specimens():
     assert all(e["shear_velocity_mm_s"] == round(100 * (e["sigma_kPa"] / 250) ** 0.5, 1)
                for e in plan.runs if e["group"] == "q3.00" and e["kind"] in ("main", "ensemble"))
     half = v[("q3.00", 150, "rate", 0.5)]
-    assert half["config"]["shear"]["velocity_mm_s"] == half["shear_velocity_mm_s"] == 0.5 * 77.5
+    assert half["config"]["shear"]["velocity_mm_s"] == half["shear_velocity_mm_s"] == 0.5 * round(100 * (150 / 250) ** 0.5, 1)
     assert next(e for e in plan.runs if e["name"] == "rate_q3.00_s150_x1")["alias_of"] == "q3.00_s150"
     cfg["main"]["shear_by_group"] = {"q9.99": {"velocity_mm_s": 100}}
     with pytest.raises(ValueError, match="main.shear_by_group: q9.99 not in main.groups"):
