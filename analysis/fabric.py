@@ -1,7 +1,9 @@
 """Contact force fabric: rose diagrams and their second-order Fourier anisotropy (docs/spec.md §2.5).
 
-Angles: in the 'xz' (vertical) projection θ = atan2(n_z, n_x), measured from +x towards +z
-(θ = 90° is vertical); in the 'xy' (horizontal) projection θ = atan2(n_y, n_x). Forces in N.
+Angles: in the 'xz' (vertical, along the shear) projection θ = atan2(n_z, n_x), measured from
++x towards +z (θ = 90° is vertical); in the 'yz' (vertical, across the shear) projection
+θ = atan2(n_z, n_y), from +y towards +z; in the 'xy' (horizontal) projection θ = atan2(n_y, n_x).
+Forces in N.
 """
 from __future__ import annotations
 
@@ -9,7 +11,8 @@ import numpy as np
 
 from analysis.reader import Snapshot
 
-_PLANE_AXES = {"xz": (0, 2), "xy": (0, 1)}
+_PLANE_AXES = {"xz": (0, 2), "yz": (1, 2), "xy": (0, 1)}
+PLANES = tuple(_PLANE_AXES)
 
 
 def rose(normals: np.ndarray, values: np.ndarray, plane: str,
@@ -25,7 +28,7 @@ def rose(normals: np.ndarray, values: np.ndarray, plane: str,
     they have no direction in it.
     """
     if plane not in _PLANE_AXES:
-        raise ValueError(f"plane must be 'xz' or 'xy', got {plane!r}")
+        raise ValueError(f"plane must be one of {', '.join(PLANES)}, got {plane!r}")
     n_sec = int(round(360.0 / sector_deg))
     if n_sec < 2 or abs(n_sec * sector_deg - 360.0) > 1e-9:
         raise ValueError(f"sector_deg must divide 360, got {sector_deg}")

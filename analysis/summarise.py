@@ -26,7 +26,9 @@ from analysis.reader import ShearResult, Snapshot, load_result
 SUMMARY_FORMAT = "crushbox.shear_summary"
 SUMMARY_VERSION = 1
 ROSE_FORCES = ("normal", "tangential")
-ROSE_PLANES = ("xz", "xy")
+# every projection fabric.rose knows: x–z and y–z are the vertical sections the paper's Figs.
+# 13–14 describe (docs/claims.md, C12), x–y the horizontal one
+ROSE_PLANES = fabric.PLANES
 
 
 def _f(x):
@@ -181,11 +183,11 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "crush_damping": _f((r.config.get("shear") or {}).get("crush_damping",
                                                               (r.config.get("shear") or {}).get("local_damping"))),
         # The protocol the claims page states: stiffness scale (1 where the engine has no such
-        # key) and the children's growth duration, crushing.growth_ms (None in results of
-        # before 2026-12-18, whose configs gave a step count).
+        # key) and the children's growth duration, crushing.growth_ms (None in older results,
+        # whose configs gave a step count).
         "stiffness_scale": _f(scale),
         # the scale the specimen was prepared at, which a shear may soften (docs/shear.md,
-        # "Softening a prepared specimen"); the run's own in results of before 2026-12-24
+        # "Softening a prepared specimen"); the run's own in results that do not record it
         "prepared_stiffness_scale": _f(r.attrs.get("prepared_stiffness_scale", scale)),
         "growth_duration_s": None if r.unbreakable or crushing.get("growth_ms") is None
         else _f(crushing["growth_ms"] * 1e-3),

@@ -47,23 +47,26 @@ analysis:
   porosity_margin_diameters: 2.0
 
 ensemble:
-  # How a comparison becomes a verdict (analysis/claims/verdict.py). Each comparison is a
-  # signed statistic per seed (a paired difference within one seed's specimens, or a value
-  # minus a threshold) whose claimed direction is positive. Pass: its ensemble mean exceeds
-  # t * SE + the comparison's resolution margin; fail: the mean is below -(t * SE + margin);
-  # inconclusive otherwise. SE = s / sqrt(n) over n seeds; t the one-sided Student quantile
-  # at `alpha` with the degrees of freedom of s (t -> 1.96, "2 standard errors", for many).
+  # How a comparison becomes a verdict (analysis/claims/verdict.py, docs/claims.md "Ensemble
+  # verdicts"). Each comparison is a signed statistic per seed (a paired difference within
+  # one seed's specimens, or a value minus a threshold) whose claimed direction is positive,
+  # tested on its own seeds: Student's t with its own scatter and n - 1 degrees of freedom;
+  # the sign test where a seed's value is censored; exact where every seed gives the same
+  # value by design. A comparison passes at one-sided `alpha` (a claim passes only if all of
+  # its statements do: intersection-union, false-pass rate <= alpha); failures are Holm's
+  # step-down over every comparison of the claim (family-wise false-fail rate <= alpha).
+  # No scatter is pooled between comparisons: with 2-3 seeds a cell, no test can show two
+  # cells' variances equal (docs/claims.md), and pooling a wide cell with narrow ones made
+  # its false-pass rate 8 % instead of 2.5 %.
   alpha: 0.025
-  # s pooled over the comparisons of one part that measure the same quantity (same
-  # protocol, same units): with 2-3 seeds one comparison alone has 1-2 degrees of freedom,
-  # and a t of 4.3-12.7; pooling over the stresses and groups of a part gives the scatter
-  # as a measurement instead of a guess. false: each comparison its own s.
-  pool_scatter: true
   # Scatter to use when a comparison has a single seed, per statistic (same keys as the
-  # comparisons' `quantity`, units of the statistic). Left empty on purpose: no seed scatter
-  # has been measured at the paper's geometry yet (issue 16, section 1 will), and a guessed
-  # one would turn single realizations back into verdicts. A single seed is inconclusive.
+  # comparisons' `quantity`, units of the statistic). Left empty on purpose: a guessed
+  # scatter would turn single realizations back into verdicts. A single seed is inconclusive.
   fallback_sd: {}
+  # The most seeds a profile could shear for one cell (the default profile's three seeds
+  # take about 2 h on 2 cores, so ten take about 7 h): an inconclusive part that would need
+  # more, at its observed effect and scatter, is reported as not affordable.
+  affordable_seeds: 10
 
 tolerances:
   # Resolution margins added to the scatter margin (measurement resolution, not scatter):
@@ -108,6 +111,18 @@ run_checks:
   # ("missing record").
   required_records: [servo, inertial_number, engine_balances, curves]
 
+C1:
+  # "increased with the increase of the shear displacement" is said of the whole test, so the
+  # count must still rise in its second half, not stop after an early burst (any count that is
+  # not flat has more at the end than at half). The crush events of the second half of the
+  # displacement must exceed this fraction of the run's final count: a tenth over half the
+  # axis is a fifth of the mean slope, the least a count-against-displacement curve shows as
+  # still rising; a count growing steadily from its onset adds half or more.
+  second_half_min: 0.1
+  # "... and axial pressure": the order over the axial stresses along the shear, not only at
+  # its end (Fig. 9's count): per group, events per original rise with the stress at these
+  # fractions of the shear displacement. A group with no crush yet at a fraction is not compared.
+  displacement_fractions: [0.25, 0.5, 0.75, 1.0]
 C3:
   # "q0 larger than 4.5 MPa": the groups above 4.5 MPa.
   groups: [q5.00, q5.50]
@@ -152,8 +167,12 @@ C11:
   # height change at similar_group, averaged over the stresses, "about" (about_rel) 7.2 mm.
   similar_mm: 7.2
 C12:
-  # Figs. 13 and 14 "show the same pattern": normal and tangential force, both projections.
-  roses: [[normal, xz], [tangential, xz], [normal, xy], [tangential, xy]]
+  # Figs. 13 and 14 "show the same pattern", both with their largest forces "±15° to the
+  # z-axis" and small forces "in the horizontal direction": both are vertical sections, x–z
+  # (along the shear) and y–z (across it); a horizontal x–y rose has no z-axis (docs/claims.md,
+  # C12). Normal and tangential force in each. Summaries made before the y–z rose lack it: its
+  # roses are then not measured, and the claim rests on x–z.
+  roses: [[normal, xz], [tangential, xz], [normal, yz], [tangential, yz]]
   # "the contact force fabric ... was the same" at 0 %: f0 within 1 % and a within 0.01
   # (all groups start from the same specimen; only rounding may differ).
   identical_f0_rel: 0.01
@@ -171,10 +190,13 @@ C14:
   # 150 and 200 kPa (at 250/300 kPa crushing "extended to the entire specimen").
   group: q5.50
   sigma_kPa: [150, 200]
-  # "mainly along": the events are enriched in the bands over uniform spreading (fraction
-  # observed / fraction of the section's area, about 27 % uniform): the lower bound of the
-  # enrichment's confidence interval (binomial over the pooled events, at the ensemble's
-  # alpha) above 1 passes; its upper bound below 1 fails.
+  # "mainly along" read literally, which decides the verdict: most of the crush events, more
+  # than half, lie in the bands (analysis.diagonal_band_mm / shear_band_mm: the lines pass
+  # through the crushed particle, what Fig. 8 would show as "along the diagonal").
+  mainly_min: 0.5
+  # Shown beside it, not deciding: the events' enrichment in the bands over uniform spreading
+  # (fraction observed / fraction of the section's area, about 27 % uniform) above 1 — the
+  # weaker reading "more crushing there than elsewhere".
   enrichment_min: 1.0
   # Fewer events than this cannot show where crushing is concentrated.
   min_events: 20

@@ -13,16 +13,26 @@ import numpy as np
 
 from analysis import metrics
 from analysis.claims.ensemble import Ensemble, group_trend_claim
-from analysis.claims.verdict import NotEvaluable, Part, Verdict, mean_of, verdict_of
+from analysis.claims.verdict import Comparison, NotEvaluable, Part, Verdict, mean_of, verdict_of
 
 
-def _events_at_half(r) -> float:
+def _events_at(r, frac: float) -> float:
+    """Crush events (every generation) up to `frac` of the run's shear displacement; at the
+    end the summary's count, which C2 reads too."""
+    if frac >= 1.0:
+        return float(r.events)
     u = r.curve_u
     tot = np.asarray(r.s["curves"]["crush_events_total"])
-    return float(tot[np.searchsorted(u, u[-1] / 2, side="right") - 1])
+    return float(tot[np.searchsorted(u, frac * u[-1], side="right") - 1])
+
+
+def _second_half_share(r) -> float:
+    return (r.events - _events_at(r, 0.5)) / max(r.events, 1)
 
 
 def c1(E: Ensemble, cfg: dict) -> Verdict:
+    c = cfg["C1"]
+    share_min, fracs = c["second_half_min"], c["displacement_fractions"]
     br = E.groups(breakable_only=True)
     if not br:
         raise NotEvaluable("no breakable runs")
@@ -30,17 +40,29 @@ def c1(E: Ensemble, cfg: dict) -> Verdict:
     for g in br:
         for s in E.stresses_of(g):
             pa.comparisons.append(E.single(
-                f"{g} {s:g} kPa: (end − half)/end", "growth", E.cell(g, s),
-                lambda r: (r.events - _events_at_half(r)) / max(r.events, 1), zero_fails=True))
-    pa.finish(cfg, "more crush events at the end than at half the displacement in every run")
-    pb = Part("grows with axial stress")
+                f"{g} {s:g} kPa: second-half events / final − {share_min:.0%}", "second-half share", E.cell(g, s),
+                lambda r: _second_half_share(r) - share_min))
+    pa.finish(cfg, f"every run adds more than {share_min:.0%} of its final crush events in the second half "
+                   "of the displacement")
+    pb, quiet = Part("grows with axial stress"), []
     for g in br:
-        cells = [(f"{s:g} kPa", E.cell(g, s)) for s in E.stresses_of(g)]
-        pb.comparisons += E.trend(g, "events per original", cells, lambda r: r.events / max(r.originals, 1), True)
-    pb.finish(cfg, "crush events rise with the axial stress in every group")
-    ratio = mean_of([r.events / max(_events_at_half(r), 1) for r in E.all_runs() if r.breakable])
-    ours = f"events end/half {ratio:.2f}× (mean over breakable runs)" if ratio else ""
-    return verdict_of("C1", [pa, pb], {}, ours)
+        ss = E.stresses_of(g)
+        for f in fracs:
+            if all(_events_at(r, f) == 0 for s in ss for r in E.cell(g, s).values()):
+                quiet.append(f"{g} at {f:.0%}")  # nothing crushed yet: no order to test
+                continue
+            pb.comparisons += E.trend(f"{g} at {f:.0%} of D", f"events per original at {f:.0%} of D",
+                                      [(f"{s:g} kPa", E.cell(g, s)) for s in ss],
+                                      lambda r, f=f: _events_at(r, f) / max(r.originals, 1), True)
+    at = "/".join(f"{f * 100:g}" for f in fracs) + " % of the shear displacement"
+    pb.finish(cfg, f"crush events per original rise with the axial stress in every group at {at}")
+    share = mean_of([_second_half_share(r) for r in E.all_runs() if r.breakable])
+    ours = (f"second half {share:.0%} of the final crush events (mean over breakable runs; > {share_min:.0%} "
+            f"needed); stress order tested at {at}")
+    v = verdict_of("C1", [pa, pb], {"second_half_share_mean": share, "not_compared_no_crush_yet": quiet}, ours)
+    if quiet:  # after verdict_of, which writes the parts' details anew
+        v.parts[1].detail += f"; no crush yet, so not compared: {', '.join(quiet)}"
+    return v
 
 
 def c2(E: Ensemble, cfg: dict) -> Verdict:
@@ -82,7 +104,8 @@ def c4(E: Ensemble, cfg: dict) -> Verdict:
     nums = {"crushed_fraction": mean_of([frac(r) for r in cell.values()]),
             "crushed_twice_fraction": mean_of([twice(r) for r in cell.values()]), "twice_range": [lo, hi]}
     parts = [pa]
-    if any(r.s["crushing"].get("children_can_crush") is False for r in cell.values()):
+    no_twice = any(r.s["crushing"].get("children_can_crush") is False for r in cell.values())
+    if no_twice:
         why = "the profile's d_lim keeps the children from crushing, so nothing can crush twice"
         parts += [Part("about 20 % crushed twice", detail=why), Part("more secondary crushing at higher stress", detail=why)]
     else:
@@ -96,7 +119,10 @@ def c4(E: Ensemble, cfg: dict) -> Verdict:
                                           "crushed twice", [cell, more], lambda rs: twice(rs[1]) - twice(rs[0])))
         parts.append(pc.finish(cfg, "more originals crushed twice at the higher stress",
                                f"no run {c['group']} at {c['sigma_more_kPa']} kPa"))
-    ours = f"crushed {nums['crushed_fraction']:.0%}, twice {nums['crushed_twice_fraction']:.0%}"
+    # a 0 % there would read as a measurement of something that cannot happen
+    twice_text = "twice not evaluable (d_lim keeps children from crushing)" if no_twice \
+        else f"twice {nums['crushed_twice_fraction']:.0%}"
+    ours = f"crushed {nums['crushed_fraction']:.0%}, {twice_text}"
     if "crushed_twice_fraction_more" in nums:
         ours += f" ({nums['crushed_twice_fraction_more']:.0%} at {c['sigma_more_kPa']} kPa)"
     return verdict_of("C4", parts, nums, ours)
@@ -128,23 +154,31 @@ def tension(E: Ensemble, cfg: dict) -> list[dict]:
     return out
 
 
-def _binomial_z(alpha: float) -> float:
-    from scipy import stats
-    return float(stats.norm.ppf(1 - alpha))
+def _interval(comp, offset: float) -> tuple[float, float] | None:
+    """The comparison's ensemble mean ± t·SE, shifted back from its threshold to the value."""
+    if comp.mean is None or comp.se is None:
+        return None
+    m, w = comp.mean + offset, (comp.t or 0.0) * comp.se   # identical seeds: se 0, no t
+    return (m - w, m + w)
+
+
+def _span(iv, fmt: str = "{:.2f}") -> str:
+    return "" if iv is None else f" [{fmt.format(iv[0])}, {fmt.format(iv[1])}]"
 
 
 def c14(E: Ensemble, cfg: dict) -> Verdict:
-    """Enrichment of crush events in the diagonal/shear-plane bands over uniform spreading,
-    pooled over the configured stresses per seed. The statistic per seed is enrichment −
-    enrichment_min; with a single seed the binomial standard error of the pooled events (a
-    scatter measured from the run itself) stands in for the seed scatter."""
+    """Where the crush events lie, pooled over the configured stresses per seed, read two ways
+    (docs/claims.md, C14): literally, more than `mainly_min` of the events in the bands (the
+    diagonals and the shear plane), which decides the verdict; and their enrichment over
+    uniform spreading, shown beside it. With a single seed the binomial standard error of
+    that seed's events (a scatter measured from the run itself) stands in for the seed
+    scatter in both."""
     c = cfg["C14"]
     cells = [E.cell(c["group"], s) for s in c["sigma_kPa"] if E.cell(c["group"], s)]
     if not cells:
         raise NotEvaluable(f"no run of {c['group']} at {c['sigma_kPa']} kPa")
-    seeds = sorted(set().union(*cells))
-    per, binom_se, nums, n_all = {}, {}, {}, 0
-    for seed in seeds:
+    per, nums, n_all = {}, {}, 0
+    for seed in sorted(set().union(*cells)):
         rs = [cl[seed] for cl in cells if seed in cl]
         n = sum(r.s["crush_spatial"]["events"] for r in rs)
         if n == 0:
@@ -153,27 +187,42 @@ def c14(E: Ensemble, cfg: dict) -> Verdict:
         uni = sum((r.s["crush_spatial"]["uniform_either"] or 0) * r.s["crush_spatial"]["events"] for r in rs) / n
         n_all += n
         per[seed] = (rs, n, obs, uni)
+        nums[f"seed {seed}"] = {"events": n, "either": obs, "uniform_either": uni, "enrichment_either": obs / uni}
     if n_all < c["min_events"] * max(1, len(per)) or not per:
-        raise NotEvaluable(f"{n_all} crush events in {c['group']} at {c['sigma_kPa']} kPa "
+        raise NotEvaluable(f"only {n_all} crush events in {c['group']} at {c['sigma_kPa']} kPa "
                            f"(< {c['min_events']} per seed)")
-    comp = E.single("enrichment − 1", "enrichment", {s: v[0][0] for s, v in per.items()}, lambda r: None)
-    comp.values = {s: obs / uni - c["enrichment_min"] for s, (rs, n, obs, uni) in per.items()}
-    comp.runs = sorted({r.name for v in per.values() for r in v[0]})
-    comp.gated = E.gated(comp.runs, comp.quantity)
-    for s, (rs, n, obs, uni) in per.items():
-        binom_se[s] = math.sqrt(obs * (1 - obs) / n) / uni
-        nums[f"seed {s}"] = {"events": n, "either": obs, "uniform_either": uni, "enrichment_either": obs / uni}
-    # single seed: the binomial error of that seed's events is the fallback scatter
-    sd_fb = {"enrichment": float(np.sqrt(np.mean([v ** 2 for v in binom_se.values()]))) * math.sqrt(1)}
+    runs = sorted({r.name for v in per.values() for r in v[0]})
+    mainly, enrich = c["mainly_min"], c["enrichment_min"]
+    frac = Comparison(f"events in the bands − {mainly:.0%}", "events in the bands",
+                      {s: obs - mainly for s, (rs, n, obs, uni) in per.items()}, runs,
+                      E.gated(runs, "events in the bands"))
+    enr = Comparison(f"enrichment − {enrich:g}", "enrichment",
+                     {s: obs / uni - enrich for s, (rs, n, obs, uni) in per.items()}, runs,
+                     E.gated(runs, "enrichment"))
+    # the binomial error of the pooled events; used only where there is no seed scatter (one seed)
+    se_b = {s: math.sqrt(obs * (1 - obs) / n) for s, (rs, n, obs, uni) in per.items()}
+    rms = lambda xs: float(np.sqrt(np.mean([x ** 2 for x in xs])))
+    sd_fb = {"events in the bands": rms(se_b.values()),
+             "enrichment": rms([se_b[s] / per[s][3] for s in per])}
     cfg2 = dict(cfg, ensemble=dict(cfg["ensemble"], fallback_sd={**(cfg["ensemble"].get("fallback_sd") or {}), **sd_fb}))
-    p = Part("mainly along diagonals and shear plane", [comp])
-    p.finish(cfg2, f"enrichment over uniform spreading above {c['enrichment_min']:g}")
+    pa = Part("mainly along diagonals and shear plane", [frac])
+    pa.finish(cfg2, f"more than {mainly:.0%} of the crush events within the bands")
+    pb = Part("enriched over uniform spreading (context)", [enr])
+    pb.finish(cfg2, f"enrichment over uniform spreading above {enrich:g}")
     if len(per) == 1:
-        p.comparisons[0].sd_source = "binomial error of the events (one seed)"
-    e = comp.mean + c["enrichment_min"]
-    z = (comp.t or _binomial_z(cfg["ensemble"]["alpha"])) * (comp.se or 0)
-    obs_m = mean_of([v[2] for v in per.values()])
+        for comp in (frac, enr):
+            comp.sd_source = "binomial error of the events (one seed)"
+    f_iv, e_iv = _interval(frac, mainly), _interval(enr, enrich)
+    nums.update({"in_bands_interval": f_iv, "enrichment_interval": e_iv})
+    f_m, e_m = frac.mean + mainly, enr.mean + enrich
     uni_m = mean_of([v[3] for v in per.values()])
-    nums["enrichment_interval"] = [e - z, e + z]
-    ours = f"enrichment {e:.2f} [{e - z:.2f}, {e + z:.2f}] ({obs_m:.0%} in the bands, uniform {uni_m:.0%}; {n_all} events)"
-    return verdict_of("C14", [p], nums, ours)
+    v = verdict_of("C14", [pa], nums, "")
+    v.ours = (f"{f_m:.0%} of the events in the bands{_span(f_iv, '{:.0%}')} (> {mainly:.0%} decides: {pa.verdict}); "
+              f"enrichment {e_m:.2f}{_span(e_iv)} over uniform {uni_m:.0%} (context: {pb.verdict}); {n_all} events")
+    # shown with the claim, left out of its verdict and of the seeds' agreement
+    v.parts.append(pb)
+    v.reason += f"; {pb.name}: {pb.verdict}"
+    # after verdict_of, which writes the parts' details anew
+    pa.detail += "; the literal reading (\"mainly\" = most of the events): it decides the verdict"
+    pb.detail += "; shown beside the literal reading, it does not decide the verdict"
+    return v

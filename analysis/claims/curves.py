@@ -7,7 +7,8 @@ and a curve that never leaves the unbreakable one separates at the end.
 from __future__ import annotations
 
 from analysis import metrics
-from analysis.claims.ensemble import Ensemble, group_trend_claim
+from analysis.claims.ensemble import Ensemble, censored_side, group_trend_claim, top_row
+from analysis.claims.ordering import ordered_row
 from analysis.claims.runs import UNBREAKABLE
 from analysis.claims.verdict import NotEvaluable, Part, Verdict, mean_of, verdict_of
 
@@ -22,8 +23,32 @@ def separation(r, ref, cfg: dict) -> float | None:
     return r.total_displacement if sep is None else sep
 
 
+def separation_censor(r, ref, cfg: dict) -> int | None:
+    """A separation at a bound of what the curves can show: +1 if the curves never part
+    (the true separation lies after the end), -1 if they part within the displacement
+    resolution of the start (it lies at or before it), None if measured."""
+    u = separation(r, ref, cfg)
+    floor = float(r.curve_u[0]) + cfg["tolerances"]["displacement_abs_mm"] * 1e-3
+    return 1 if u >= r.total_displacement else -1 if u <= floor else None
+
+
 def _onset(r) -> float:
     return r.total_displacement if r.onset is None else r.onset
+
+
+def onset_censor(r) -> int | None:
+    """+1 when the collective onset never came (it lies after the end of the test)."""
+    return 1 if r.onset is None else None
+
+
+def _gap_censor(rs, ref, cfg: dict) -> int | None:
+    """Side of close·D − |separation − onset| when either is at a bound."""
+    d = censored_side([(separation_censor(rs[0], ref, cfg), 1.0), (onset_censor(rs[0]), -1.0)])
+    if d is None:
+        return None
+    gap = separation(rs[0], ref, cfg) - _onset(rs[0])
+    # |gap| can only grow when the bound pushes gap away from zero
+    return -1 if (d == 1 and gap >= 0) or (d == -1 and gap <= 0) else 0
 
 
 def _sep_cells(E: Ensemble, g: str, s: float) -> list:
@@ -49,13 +74,15 @@ def c5(E: Ensemble, cfg: dict) -> Verdict:
                       "onset_mm": mean_of([_onset(r) * 1e3 for r in E.cell(g, s).values()])}
             pa.comparisons.append(E.multi(f"{g} {s:g} kPa: separation − {c['early_fraction']:.0%} of D", "separation",
                                           cells, lambda rs: sep_mm(rs) - c["early_fraction"] * rs[0].total_displacement * 1e3,
-                                          margin=res, unit="mm"))
+                                          lambda rs: separation_censor(rs[0], rs[1], cfg), margin=res, unit="mm"))
             pb.comparisons.append(E.multi(f"{g} {s:g} kPa: {close:.0%} of D − |separation − onset|", "separation−onset",
                                           cells, lambda rs: close * rs[0].total_displacement * 1e3
-                                          - abs(sep_mm(rs) - _onset(rs[0]) * 1e3), margin=res, unit="mm"))
+                                          - abs(sep_mm(rs) - _onset(rs[0]) * 1e3),
+                                          lambda rs: _gap_censor(rs, rs[1], cfg), margin=res, unit="mm"))
         pc.comparisons += E.trend(f"{s:g} kPa", "separation", [(g, _sep_cells(E, g, s)[0]) for g in gs],
                                   lambda r: separation(r, E.cell(UNBREAKABLE, s)[r.seed], cfg) * 1e3
-                                  if r.seed in E.cell(UNBREAKABLE, s) else None, True, res, "mm")
+                                  if r.seed in E.cell(UNBREAKABLE, s) else None, True, res, "mm",
+                                  lambda r: separation_censor(r, E.cell(UNBREAKABLE, s)[r.seed], cfg))
         nums[f"{s:g} kPa"] = row
     if not nums:
         raise NotEvaluable("no axial stress with an unbreakable and a breakable run")
@@ -70,9 +97,11 @@ def c5(E: Ensemble, cfg: dict) -> Verdict:
 
 
 def c6(E: Ensemble, cfg: dict) -> Verdict:
-    return group_trend_claim(E, cfg, "C6", "peak falls with q0", "peak ratio", lambda r: r.s["peak"]["ratio"], True,
-                             "peak τ/σ rises with q0 (unbreakable highest) at every axial stress", "peak τ/σ",
-                             joiner=" < ")
+    v = group_trend_claim(E, cfg, "C6", "peak falls with q0", "peak ratio", lambda r: r.s["peak"]["ratio"], True,
+                          "peak τ/σ rises with q0 (unbreakable highest) at every axial stress", "peak τ/σ")
+    s0, row = top_row(v.numbers["peak_ratio_mean"])
+    v.ours = f"peak τ/σ at {s0}: " + ordered_row(row, "{:.3f}")
+    return v
 
 
 def c7(E: Ensemble, cfg: dict) -> Verdict:
@@ -110,12 +139,13 @@ def c8(E: Ensemble, cfg: dict) -> Verdict:
             continue
         nums[g] = {f"{s:g} kPa": mean_of([_onset(r) * 1e3 for r in E.cell(g, s).values()]) for s in ss}
         pa.comparisons += E.trend(g, "onset", [(f"{s:g} kPa", E.cell(g, s)) for s in ss],
-                                  lambda r: _onset(r) * 1e3, False, res, "mm")
+                                  lambda r: _onset(r) * 1e3, False, res, "mm", onset_censor)
         # C5's separations: "the overlapping part of the shear curves was reduced"
         ss_u = [s for s in ss if E.cell(UNBREAKABLE, s)]
         pb.comparisons += E.trend(g, "separation", [(f"{s:g} kPa", E.cell(g, s)) for s in ss_u],
                                   lambda r: separation(r, E.cell(UNBREAKABLE, r.sigma_kPa)[r.seed], cfg) * 1e3
-                                  if r.seed in E.cell(UNBREAKABLE, r.sigma_kPa) else None, False, res, "mm")
+                                  if r.seed in E.cell(UNBREAKABLE, r.sigma_kPa) else None, False, res, "mm",
+                                  lambda r: separation_censor(r, E.cell(UNBREAKABLE, r.sigma_kPa)[r.seed], cfg))
     if not nums:
         raise NotEvaluable("no breakable group at two axial stresses")
     parts = [pa.finish(cfg, "crushing onset falls as the axial stress rises in every group"),

@@ -35,6 +35,18 @@ def rank_trend(values: dict[int, float], cells: int) -> float | None:
     return float(np.polyfit(np.asarray(r, float), np.asarray([values[i] for i in r], float), 1)[0]) * (cells - 1)
 
 
+def censored_side(terms: list[tuple[int | None, float]]) -> int | None:
+    """The side of a linear combination of values, sum of weight × value, some of them
+    censored: terms are (censor, weight), censor +1 (the true value is at least the one
+    recorded), -1 (at most), 0 (unknown side) or None (measured). None if nothing censored
+    bears on it; else +1 / -1 if every censored term pushes the combination that way, 0
+    if they disagree."""
+    sides = {0 if k == 0 else int(math.copysign(1, k * w)) for k, w in terms if k is not None and w != 0}
+    if not sides:
+        return None
+    return sides.pop() if len(sides) == 1 else 0
+
+
 class Ensemble:
     def __init__(self, runs: list[RunData], cfg: dict):
         self.runs = {(r.group, r.sigma_kPa, r.seed): r for r in runs}
@@ -85,21 +97,19 @@ class Ensemble:
         return {n: gates[n] for n in names if n in gates}
 
     def single(self, label: str, quantity: str, cell: dict[int, RunData],
-               stat: Callable[[RunData], float | None], **kw) -> Comparison:
-        """Per seed, stat(run) (signed: > 0 holds); seeds where stat is None are left out."""
-        vals, used = {}, []
-        for seed, r in sorted(cell.items()):
-            x = stat(r)
-            if x is not None and math.isfinite(x):
-                vals[seed] = float(x)
-                used.append(r)
-        names = [r.name for r in used]
-        return Comparison(label, quantity, vals, names, self.gated(names, quantity), **kw)
+               stat: Callable[[RunData], float | None], censor: Callable[[RunData], int | None] | None = None,
+               **kw) -> Comparison:
+        """Per seed, stat(run) (signed: > 0 holds); seeds where stat is None are left out.
+        censor(run): the side on which the true statistic lies when the value is at a bound
+        (+1 at least, -1 at most, 0 unknown), None when it is measured."""
+        return self.multi(label, quantity, [cell], lambda rs: stat(rs[0]),
+                          None if censor is None else (lambda rs: censor(rs[0])), **kw)
 
     def multi(self, label: str, quantity: str, cells: list[dict[int, RunData]],
-              stat: Callable[[list[RunData]], float | None], **kw) -> Comparison:
-        """Per seed having every cell, stat(runs in cell order)."""
-        vals, used = {}, []
+              stat: Callable[[list[RunData]], float | None],
+              censor: Callable[[list[RunData]], int | None] | None = None, **kw) -> Comparison:
+        """Per seed having every cell, stat(runs in cell order); censor as in single()."""
+        vals, used, cz = {}, [], {}
         seeds = sorted(set.intersection(*(set(c) for c in cells))) if cells else []
         for seed in seeds:
             rs = [c[seed] for c in cells]
@@ -107,12 +117,14 @@ class Ensemble:
             if x is not None and math.isfinite(x):
                 vals[seed] = float(x)
                 used += rs
+                if censor is not None and (k := censor(rs)) is not None:
+                    cz[seed] = k
         names = sorted({r.name for r in used})
-        return Comparison(label, quantity, vals, names, self.gated(names, quantity), **kw)
+        return Comparison(label, quantity, vals, names, self.gated(names, quantity), censored=cz, **kw)
 
     def trend(self, label: str, quantity: str, cells: list[tuple[str, dict[int, RunData]]],
               value: Callable[[RunData], float | None], increasing: bool, margin: float = 0.0,
-              unit: str = "") -> list[Comparison]:
+              unit: str = "", censor: Callable[[RunData], int | None] | None = None) -> list[Comparison]:
         """A monotone claim over ordered cells (e.g. groups by q0 at one stress): the trend —
         per seed, the change from the first to the last cell on the least-squares line of
         value against the cells' rank (rank_trend: slope × (cells − 1), in units of value, so
@@ -120,13 +132,16 @@ class Ensemble:
         direction — and one reversal check per adjacent pair (paired difference within a seed;
         it can fail the part, never pass it). A seed lacking middle cells (a profile's
         `main.seeds_by_group`) measures the trend on the cells it has, at their ranks, if it
-        has the first, the last and at least half of them (rank_trend); else it is left out."""
+        has the first, the last and at least half of them (rank_trend); else it is left out.
+        censor(run) marks a cell's value at a bound (as in single()); the trend and the pairs
+        carry it with the sign of its weight (censored_side)."""
         sign = 1.0 if increasing else -1.0
         out: list[Comparison] = []
         if len(cells) < 2:
             return out
         cl = [c for _, c in cells]
-        vals, used = {}, []
+        cen = censor or (lambda r: None)
+        vals, used, cz = {}, [], {}
         for seed in sorted(set().union(*(set(c) for c in cl))):
             ranked = {i: c[seed] for i, c in enumerate(cl) if seed in c}
             xs = {i: value(r) for i, r in ranked.items()}
@@ -135,15 +150,20 @@ class Ensemble:
             if t is not None:
                 vals[seed] = sign * t
                 used += [ranked[i] for i in xs]
+                mean_rank = sum(xs) / len(xs)
+                k = censored_side([(cen(ranked[i]), sign * (i - mean_rank)) for i in xs])
+                if k is not None:
+                    cz[seed] = k
         names = " < ".join(n for n, _ in cells)
         run_names = sorted({r.name for r in used})
         out.append(Comparison(f"{label}: trend over {names}", quantity + "/trend", vals, run_names,
-                              self.gated(run_names, quantity + "/trend"), margin=margin, unit=unit))
+                              self.gated(run_names, quantity + "/trend"), margin=margin, unit=unit, censored=cz))
         for (na, ca), (nb, cb) in zip(cells, cells[1:]):
             def diff(rs):
                 a, b = value(rs[0]), value(rs[1])
                 return None if a is None or b is None else sign * (b - a)
             out.append(self.multi(f"{label}: {na} → {nb}", quantity + "/pair", [ca, cb], diff,
+                                  lambda rs: censored_side([(cen(rs[0]), -sign), (cen(rs[1]), sign)]),
                                   margin=margin, unit=unit, only_fails=True))
         return out
 

@@ -56,16 +56,17 @@ def check(runs: list[RunData], cfg: dict) -> dict:
     out = []
     for claim in CLAIMS:
         v = evaluate(claim, E, cfg)
-        parts = [{"name": p.name, "verdict": p.verdict, "ungated": p.ungated, "detail": p.detail,
-                  "comparisons": [{k: getattr(c, k) for k in ("label", "quantity", "values", "mean", "se", "t",
-                                                              "margin", "band", "verdict", "ungated", "sd_source",
+        parts = [{"name": p.name, "verdict": p.verdict, "ungated": p.ungated, "detail": p.detail, "power": p.power,
+                  "comparisons": [{k: getattr(c, k) for k in ("label", "quantity", "values", "mean", "se", "t", "dof",
+                                                              "method", "p_pass", "p_fail", "fail_level", "censored",
+                                                              "margin", "band", "unit", "verdict", "ungated", "sd_source",
                                                               "runs", "gated", "only_fails")}
                                   for c in p.comparisons]} for p in v.parts]
         out.append({"id": claim.id, "section": claim.section, "claim": claim.spec, "paper_words": claim.words,
                     "paper": claim.paper, "ours": v.ours, "figures": list(claim.figures), "verdict": v.verdict,
                     "reason": v.reason, "parts": parts, "numbers": v.numbers, "runs": v.runs,
                     "gates": v.gates, "seeds_agree": list(v.agree), "seeds_agree_trends": list(v.agree_trends),
-                    "ungated": v.ungated})
+                    "ungated": v.ungated, "family": v.family})
     for e in out:
         e["label"] = label(e)
         e["agree_label"] = agree_label(e)

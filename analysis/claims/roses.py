@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from analysis.claims.ensemble import Ensemble
+from analysis.claims.ordering import ordered_row
 from analysis.claims.runs import UNBREAKABLE
 from analysis.claims.verdict import NotEvaluable, Part, Verdict, mean_of, verdict_of
 
@@ -17,11 +18,31 @@ def _fit(sn, force, plane):
     return None if sn is None else sn["anisotropy"].get(force, {}).get(plane)
 
 
+def _has(sn: dict | None, force: str, plane: str) -> bool:
+    """Whether a snapshot's summary has the rose at all (a summary made before a plane was
+    added lacks its key; a fit of None is a rose measured without enough sectors)."""
+    return sn is not None and plane in sn.get("anisotropy", {}).get(force, {})
+
+
+def _from_z_deg(sn, force, plane) -> float | None:
+    """The fitted principal direction's angle to the z-axis [deg] in a vertical projection
+    (θ there is measured towards +z, so z is at 90°)."""
+    fit = _fit(sn, force, plane)
+    return None if fit is None or fit.get("theta_a_deg") is None or "z" not in plane \
+        else abs(fit["theta_a_deg"] - 90.0)
+
+
 def c12(E: Ensemble, cfg: dict) -> Verdict:
     c, res = cfg["C12"], cfg["tolerances"]["anisotropy_abs"]
-    roses = [tuple(x) for x in c["roses"]]
+    wanted = [tuple(x) for x in c["roses"]]
+    # a rose no summary has is not measured (summaries predating its plane), not a failure
+    roses = [(f, p) for f, p in wanted
+             if any(_has(sn, f, p) for r in E.all_runs() for sn in r.s.get("snapshots", []))]
+    missing = [f"{f} {p}" for f, p in wanted if (f, p) not in roses]
+    if not roses:
+        raise NotEvaluable("no summary has the roses " + ", ".join(missing))
     pa, pb, pc = Part("anisotropy falls during shear"), Part("lower with more crushing"), Part("identical at 0 %")
-    nums, skipped = {}, []
+    nums, skipped, from_z = {}, [], {}
     for g in E.groups():
         for s in E.stresses_of(g):
             cell = {k: r for k, r in E.cell(g, s).items() if r.snapshot_near(0.0) and r.snapshot_near(0.2)}
@@ -34,6 +55,7 @@ def c12(E: Ensemble, cfg: dict) -> Verdict:
                 if a0 < res:  # near-isotropic: no direction for the shear to erase
                     skipped.append(f"{g} {s:g} kPa {f} {p} (a(0 %) = {a0:.3f})")
                     continue
+                from_z.setdefault(f"{f}_{p}", []).extend(_from_z_deg(r.snapshot_near(0.0), f, p) for r in cell.values())
                 pa.comparisons.append(E.single(
                     f"{g} {s:g} kPa {f} {p}: a(0 %) − a(20 %)", "anisotropy drop", cell,
                     lambda r, f=f, p=p: None if None in (_aniso(r.snapshot_near(0.0), f, p), _aniso(r.snapshot_near(0.2), f, p))
@@ -66,11 +88,24 @@ def c12(E: Ensemble, cfg: dict) -> Verdict:
                        "every rose near-isotropic at 0 %"),
              pb.finish(cfg, "at 20 % a is lower in the groups that crush more"),
              pc.finish(cfg, "the 0 % fabric is the same for every group", "no unbreakable run to compare with")]
-    if skipped:
-        parts[0].detail += f"; skipped as near-isotropic: {len(skipped)} roses"
     drops = [v[0] - v[1] for row in nums.values() for v in row.values() if v[1] is not None]
     ours = f"a(0 %) − a(20 %) mean {mean_of(drops):+.3f} over {len(drops)} roses, {len(skipped)} skipped" if drops else ""
-    return verdict_of("C12", parts, {"anisotropy_0_20_mean": nums, "skipped_near_isotropic": skipped}, ours)
+    # context, not a part: the paper's "±15° to the z-axis" of the 0 % roses (docs/claims.md, C12)
+    zdeg = {k: mean_of(v) for k, v in from_z.items() if mean_of(v) is not None}
+    if zdeg:
+        lo, hi = f"{min(zdeg.values()):.0f}", f"{max(zdeg.values()):.0f}"
+        ours += f"; θa(0 %) {lo if lo == hi else f'{lo}–{hi}'}° from z (paper ±15°, context)"
+    if missing:
+        ours += f"; {', '.join(missing)} not measured"
+    v = verdict_of("C12", parts, {"anisotropy_0_20_mean": nums, "skipped_near_isotropic": skipped,
+                                  "theta_a_from_z_0_deg_mean": zdeg, "roses_not_measured": missing}, ours)
+    # after verdict_of, which writes the parts' details anew
+    if skipped:
+        v.parts[0].detail += f"; skipped as near-isotropic: {len(skipped)} roses"
+    if missing:
+        for part in v.parts:
+            part.detail += f"; not measured (the summaries predate the plane): {', '.join(missing)}"
+    return v
 
 
 def c13(E: Ensemble, cfg: dict) -> Verdict:
@@ -95,5 +130,5 @@ def c13(E: Ensemble, cfg: dict) -> Verdict:
         raise NotEvaluable(f"no axial stress with two groups having `{measure}` at the snapshots after crushing")
     p.finish(cfg, "the originals' mean normal force rises with q0")
     k = list(nums)[-1]
-    ours = f"{measure} / σ at {k}: " + " < ".join(f"{g} {v:.3g}" for g, v in nums[k].items())
+    ours = f"{measure} / σ at {k}: " + ordered_row(nums[k], "{:.3g}")
     return verdict_of("C13", [p], {measure + "_per_kPa_mean": nums}, ours)

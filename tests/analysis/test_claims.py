@@ -1,11 +1,14 @@
-"""The claims checker on synthetic ensembles: a world built to pass every claim (three seeds),
-one mutation per part of every claim built to fail it (applied to every seed), thresholds,
-inconclusive cases (one seed, scatter too large), noise at the configured scatter, seed
-mixing, run gating, and the report. Every test asserts on verdicts."""
+"""The claims checker on synthetic ensembles: a world built to pass every claim, with and
+without seed scatter; one mutation per part of every claim built to fail it (every seed,
+under seed scatter, five seeds) and the same mutation on half of the seeds (inconclusive);
+thresholds with and without scatter on both sides of the t-test's critical value; censored
+values; Holm's family; the power statement; seed mixing, run gating and the report. Every
+test asserts on verdicts. The error rates of the algebra are measured in test_calibration.py."""
 from __future__ import annotations
 
 import copy
 import json
+import math
 
 import numpy as np
 import pytest
@@ -13,7 +16,7 @@ import pytest
 import synthetic_runs as synth
 from synthetic_runs import D, U, find, find_all, world
 from analysis import claims
-from analysis.claims import Comparison, check, judge, load_config
+from analysis.claims import Comparison, Part, check, judge, load_config
 
 CFG = load_config()
 IDS = [f"C{i}" for i in range(1, 15)]
@@ -32,6 +35,16 @@ def test_config_has_every_section_the_checker_reads():
         assert key in CFG
     assert CFG["analysis"]["onset_fraction"] == 0.01 and CFG["ensemble"]["alpha"] == 0.025
     assert CFG["ensemble"]["fallback_sd"] == {}     # no scatter measured: one seed is inconclusive
+
+
+def test_a_passing_world_with_seed_scatter_passes_every_part_of_every_claim():
+    """Five seeds, independent noise on peak, height, crushed fractions and onset of every
+    run (a tenth of the scatter of synthetic_runs.NOISE: C9's straight-envelope band of ±0.02
+    in curvature needs peak ratios within about 0.001): every statement is shown by a t-test."""
+    v = verdicts(noisy_world(scale=0.1))
+    assert {k: e["verdict"] for k, e in v.items()} == {k: "pass" for k in IDS}
+    methods = {c["method"] for e in v.values() for p in e["parts"] for c in p["comparisons"]}
+    assert "t-test" in methods
 
 
 def test_passing_world_passes_every_part_of_every_claim():
@@ -124,9 +137,12 @@ def m_c8_onset(runs):
 
 
 def m_c8_overlap(runs):
-    # q5.50 at 300 kPa follows the unbreakable curve to the end: the overlap grows with stress
+    # q5.50 at 300 kPa follows the unbreakable curve until late (12-14 mm, by seed), then
+    # drops: the overlap grows with stress, and the separation is measured, not censored
     for r, u in zip(each(runs, "q5.50", 300.0), each(runs, "unbreakable", 300.0)):
-        r.s["curves"]["shear_stress_Pa"] = list(u.s["curves"]["shear_stress_Pa"])
+        tau = np.asarray(u.s["curves"]["shear_stress_Pa"])
+        late = (12.0 + 0.5 * (r.seed % 5)) * 1e-3
+        r.s["curves"]["shear_stress_Pa"] = np.where(U > late, 0.8 * tau, tau).tolist()
 
 
 def m_c9_linear(runs):
@@ -225,17 +241,37 @@ MUTATIONS = [
     ("C12", "lower with more crushing", m_c12_crushing),
     ("C13", "forces between originals larger for stronger particles", m_c13),
     ("C14", "mainly along diagonals and shear plane", m_c14),
+    ("C14", "enriched over uniform spreading (context)", m_c14),
 ]
+# Five seeds with seed scatter (synthetic_runs.NOISE): a failure must be shown against the
+# scatter and survive Holm over its claim's comparisons.
+SEEDS5 = (1, 2, 3, 4, 5)
+
+
+def noisy_world(seeds=SEEDS5, scale=0.25, rng_seed=1, mutate=None, mutated_seeds=None):
+    runs = world(seeds=seeds)
+    if mutate is not None:
+        mutate([r for r in runs if mutated_seeds is None or r.seed in mutated_seeds])
+    return synth.noise(runs, np.random.default_rng(rng_seed), scale=scale)
 
 
 @pytest.mark.parametrize("cid,part,mutate", MUTATIONS, ids=[f"{c}-{p}" for c, p, _ in MUTATIONS])
 def test_mutation_fails_its_part(cid, part, mutate):
-    runs = world()
-    mutate(runs)
-    e = verdicts(runs)[cid]
-    assert parts_of(e)[part] == "fail", e["parts"]
+    e = verdicts(noisy_world(mutate=mutate))[cid]
+    assert parts_of(e)[part] == "fail", [p["detail"] for p in e["parts"] if p["name"] == part]
     assert e["verdict"] == "fail"
     assert e["seeds_agree"][0] == 0
+
+
+@pytest.mark.parametrize("cid,part,mutate", MUTATIONS, ids=[f"{c}-{p}" for c, p, _ in MUTATIONS])
+def test_the_mutation_on_half_of_the_seeds_is_not_a_pass(cid, part, mutate):
+    """Mutated on seeds 1-2 of 4: the seeds disagree, so the part resting on the mutated
+    values neither passes nor, where the unmutated half holds it up, fails: the ensemble
+    has no evidence either way (trend parts may still pass: their other cells hold them)."""
+    e = verdicts(noisy_world(seeds=(1, 2, 3, 4), mutate=mutate, mutated_seeds={1, 2}))[cid]
+    assert e["seeds_agree"][0] <= 2
+    if part not in TRENDS:
+        assert parts_of(e)[part] == "inconclusive", [p["detail"] for p in e["parts"] if p["name"] == part]
 
 
 def test_every_part_of_every_claim_has_a_failing_mutation():
@@ -331,11 +367,11 @@ def test_c12_drop_at_the_anisotropy_resolution(a1, want):
 def test_c12_skips_near_isotropic_roses():
     runs = world()
     for r in each(runs, "q3.75", 200.0):
-        r.s["snapshots"][0]["anisotropy"]["normal"]["xy"]["a"] = 0.01     # below the 0.02 resolution
-        r.s["snapshots"][2]["anisotropy"]["normal"]["xy"]["a"] = 0.015    # "rises": a coin flip
+        r.s["snapshots"][0]["anisotropy"]["normal"]["xz"]["a"] = 0.01     # below the 0.02 resolution
+        r.s["snapshots"][2]["anisotropy"]["normal"]["xz"]["a"] = 0.015    # "rises": a coin flip
     e = verdicts(runs)["C12"]
     assert parts_of(e)["anisotropy falls during shear"] == "pass"
-    assert any("q3.75 200 kPa normal xy" in s for s in e["numbers"]["skipped_near_isotropic"])
+    assert any("q3.75 200 kPa normal xz" in s for s in e["numbers"]["skipped_near_isotropic"])
 
 
 def _bend(runs, group, seed, curv):
@@ -386,53 +422,144 @@ def test_a_small_effect_under_large_scatter_is_inconclusive():
             r.s["peak"]["ratio"] = find(runs, "q5.00", r.sigma_kPa, r.seed).s["peak"]["ratio"] + 0.005 \
                 + rng.normal(0, 0.01)
     e = verdicts(runs)["C6"]
-    assert e["verdict"] in ("inconclusive", "pass")
     comps = [c for p in e["parts"] for c in p["comparisons"] if "q5.00 → q5.50" in c["label"]]
-    assert comps and all(c["verdict"] != "fail" for c in comps)
+    assert comps and all(c["verdict"] == "inconclusive" for c in comps)
 
 
-# ------------------------------------------------------------------------ noise cases
-REPS = 40
-
-
-def test_noise_does_not_flip_a_passing_world_to_fail():
-    """Noise at the configured scatter (synthetic_runs.NOISE) on 3 seeds: the world's trends
-    are 2-20 scatters wide, so no claim that reads those numbers may fail."""
-    base = world(seeds=(1, 2, 3))
-    fails = {cid: 0 for cid in ("C3", "C4", "C6", "C7", "C8", "C10", "C11")}
-    for rep in range(REPS):
-        v = verdicts(synth.noise(base, np.random.default_rng(1000 + rep)))
-        for cid in fails:
-            fails[cid] += v[cid]["verdict"] == "fail"
-    assert fails == {cid: 0 for cid in fails}
-
-
-def test_noise_does_not_make_a_null_world_pass():
-    """A null world: every group has the same peak (C6) and the same final height (C10's q0
-    part). Noise at the configured scatter, 3 seeds, REPS repetitions: the stated false-pass
-    rate of a part is at most 1/REPS (measured 0/40 with these seeds)."""
-    base = world(seeds=(1, 2, 3))
-    for r in base:
-        r.s["peak"]["ratio"] = 0.7
-        r.s["height_change"]["final_m"] = -7e-3
-    passes = {"C6": 0, "C10": 0}
-    for rep in range(REPS):
-        v = verdicts(synth.noise(base, np.random.default_rng(2000 + rep)))
-        passes["C6"] += parts_of(v["C6"])["peak falls with q0"] == "pass"
-        passes["C10"] += parts_of(v["C10"])["more for smaller q0"] == "pass"
-    assert passes["C6"] <= 1 and passes["C10"] <= 1
-
-
+# ------------------------------------------------------------- the statistics themselves
 def test_false_pass_rate_of_one_comparison_is_alpha():
-    """The algebra alone: a null statistic with unit scatter, 3 seeds, pooled over 4
-    comparisons (8 degrees of freedom); over 2000 draws the pass rate is α = 2.5 % ± 1 %."""
+    """The algebra alone: a null statistic at its margin with unit scatter on 3 seeds, its
+    own scatter and 2 degrees of freedom; over 4000 draws the pass rate is α = 2.5 % ± 0.75 %."""
     rng = np.random.default_rng(5)
     passes = 0
-    for _ in range(500):
-        cs = [Comparison(f"c{i}", "q", {s: float(rng.normal()) for s in (1, 2, 3)}) for i in range(4)]
-        judge(cs, CFG)
-        passes += sum(c.verdict == "pass" for c in cs)
-    assert 0.015 <= passes / 2000 <= 0.035
+    for _ in range(4000):
+        c = Comparison("c", "q", {s: float(rng.normal()) for s in (1, 2, 3)})
+        judge([c], CFG)
+        passes += c.verdict == "pass"
+    assert 0.0175 <= passes / 4000 <= 0.0325
+
+
+def _spread(mean: float, sd: float, n: int = 3) -> dict[int, float]:
+    """n seed values with exactly this mean and sample sd."""
+    z = np.linspace(-1.0, 1.0, n)
+    z = z / np.std(z, ddof=1)
+    return {i + 1: float(mean + sd * x) for i, x in enumerate(z)}
+
+
+def _tcrit(alpha, dof):
+    from scipy import stats
+    return float(stats.t.ppf(1 - alpha, dof))
+
+
+@pytest.mark.parametrize("side", ["pass", "fail"])
+@pytest.mark.parametrize("beyond", [True, False])
+def test_c3_near_its_threshold_under_seed_scatter(side, beyond):
+    """C3 at q5.00, 300 kPa with scatter sd = 0.01 on 3 seeds, just beyond or just short of
+    the critical value: the pass side at t(α, 2), the fail side at Holm's first level
+    t(α/8, 2) over C3's 8 comparisons (every other one far on the pass side)."""
+    sd, n, k = 0.01, 3, 8
+    se = sd / math.sqrt(n)
+    t = _tcrit(0.025, 2) if side == "pass" else _tcrit(0.025 / k, 2)
+    d = (1.02 if beyond else 0.98) * t * se * (1 if side == "pass" else -1)
+    runs = world()
+    for seed, x in _spread(0.9 + d, sd).items():
+        find(runs, "q5.00", 300.0, seed).s["crushing"]["crushed_fraction"] = 1 - x
+    got = parts_of(verdicts(runs)["C3"])["more than 90 % uncrushed"]
+    assert got == (side if beyond else "inconclusive")
+
+
+def test_holm_decides_which_fail_in_a_family():
+    """Four p-values just below α among 75 (C12's case): one comparison's p below α/75 fails,
+    the three others, which one-at-a-time α would have failed, are inconclusive."""
+    from analysis.claims.verdict import holm
+    ps = [1e-5, 0.02, 0.02, 0.024] + [0.9] * 71
+    rej, lev = holm(ps, 0.025)
+    assert rej == [True] + [False] * 74 and lev[0] == pytest.approx(0.025 / 75)
+    assert holm([0.01, 0.012], 0.025)[0] == [True, True]    # 0.01 ≤ α/2, then 0.012 ≤ α/1
+
+
+def test_a_claim_is_one_family_across_its_parts():
+    """A comparison at p_fail ≈ 0.004 fails alone, but not among 20 comparisons of one claim."""
+    from analysis.claims.verdict import verdict_of
+    bad = Comparison("bad", "q", _spread(-1.0, 0.12))
+    assert Part("alone", [bad]).finish(CFG, "").verdict == "fail"
+    bad = Comparison("bad", "q", _spread(-1.0, 0.12))
+    others = [Comparison(f"ok{i}", "q", _spread(5.0, 0.1)) for i in range(19)]
+    v = verdict_of("X", [Part("a", [bad]).finish(CFG, ""), Part("b", others).finish(CFG, "")], {}, "")
+    assert 0.025 / 20 < bad.p_fail < 0.025 and v.verdict == "inconclusive" and v.family == 20
+
+
+def test_each_comparison_has_its_own_scatter():
+    """A wide comparison beside narrow ones keeps its own se and degrees of freedom."""
+    wide = Comparison("wide", "q", _spread(1.0, 5.0))
+    narrow = [Comparison(f"n{i}", "q", _spread(1.0, 0.1)) for i in range(5)]
+    judge([wide] + narrow, CFG)
+    assert wide.se == pytest.approx(5.0 / math.sqrt(3)) and wide.dof == 2 and wide.verdict == "inconclusive"
+    assert all(c.se == pytest.approx(0.1 / math.sqrt(3)) and c.verdict == "pass" for c in narrow)
+
+
+def test_identical_seeds_are_exact_and_censored_ones_take_the_sign_test():
+    """Three seeds at −0.88 mm: measured (two groups from one specimen) they fail exactly;
+    censored (a separation at the first output row, so the true value lies at or below) the
+    sign test cannot reach α with 3 seeds (p = 1/8), and the power names the seeds needed."""
+    exact = Comparison("exact", "q", {1: -0.88, 2: -0.88, 3: -0.88}, margin=0.1)
+    judge([exact], CFG)
+    assert exact.method == "exact" and exact.verdict == "fail"
+    cens = Comparison("cens", "q", {1: -0.88, 2: -0.88, 3: -0.88}, margin=0.1, censored={1: -1, 2: -1, 3: -1})
+    p = Part("p", [cens]).finish(CFG, "")
+    assert cens.method == "sign test" and cens.p_fail == pytest.approx(1 / 8) and p.verdict == "inconclusive"
+    assert p.power["fail_seeds"] == 6 and "fail needs 6 seeds" in p.detail      # 2^-6 < 0.025 < 2^-5
+    # a bound pointing across the margin says nothing about the side: no evidence either way
+    up = Comparison("up", "q", {1: -0.88, 2: -0.5, 3: -0.7}, margin=0.1, censored={1: 1})
+    judge([up], CFG)
+    assert up.p_fail == pytest.approx(0.5) and up.verdict == "inconclusive"
+
+
+def test_bounds_that_support_one_side_keep_the_t_test_for_that_side():
+    """Onsets after the end (true ≥ recorded) that still show the statement: the recorded
+    values are lower bounds, so their t-test passes it; the fail side uses the sign test."""
+    c = Comparison("c", "q", {1: 2.0, 2: 2.4, 3: 2.2}, margin=0.1, censored={2: 1})
+    judge([c], CFG)
+    assert c.method == "bounded t-test" and c.verdict == "pass" and c.p_fail == 1.0
+
+
+def _apart_from_the_start(runs):
+    for r in each(runs, "q3.00", 200.0):
+        r.s["curves"]["shear_stress_Pa"] = (np.asarray(r.s["curves"]["shear_stress_Pa"]) + 0.2 * 200e3).tolist()
+
+
+def test_censored_separations_reach_the_checker():
+    """Every seed's q3.00 curve at 200 kPa differs from the unbreakable one from the first
+    row: C5's "coincide early" comparison is a sign test there (the true separation lies at
+    or before the start), not a t-test on identical values; 3 unanimous seeds cannot reach
+    α, 12 can (2^-12 < α/60, Holm over C5's 60 comparisons)."""
+    e = verdicts(_m(_apart_from_the_start, (1, 2, 3)))["C5"]
+    c = next(c for p in e["parts"] for c in p["comparisons"] if c["label"].startswith("q3.00 200 kPa: separation"))
+    assert c["method"] == "sign test" and c["censored"] == {1: -1, 2: -1, 3: -1}
+    assert parts_of(e)["coincide early"] == "inconclusive"
+    e = verdicts(_m(_apart_from_the_start, tuple(range(1, 13))))["C5"]
+    assert parts_of(e)["coincide early"] == "fail"
+
+
+def _m(mutate, seeds):
+    runs = world(seeds=seeds)
+    mutate(runs)
+    return runs
+
+
+def test_power_of_an_inconclusive_part():
+    """Mean 0.3, sd 0.5 on 3 seeds: the smallest n with 0.3·√n/0.5 > t(α, n − 1) is 14."""
+    c = Comparison("c", "q", _spread(0.3, 0.5))
+    p = Part("p", [c]).finish(CFG, "")
+    want = next(n for n in range(2, 100) if 0.3 * math.sqrt(n) / 0.5 > _tcrit(0.025, n - 1))
+    assert p.verdict == "inconclusive" and p.power["pass_seeds"] == want == 14
+    assert p.power["fail_seeds"] is None and "not affordable" in p.detail
+
+
+def test_point_estimates_against_the_paper_are_printed():
+    c = Comparison("bends up", "q", _spread(-0.067, 0.25))
+    p = Part("p", [c]).finish(CFG, "")
+    assert p.verdict == "inconclusive" and "point estimates against the paper: bends up -0.067" in p.detail
 
 
 # ------------------------------------------------------------------------ seed mixing

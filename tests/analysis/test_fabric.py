@@ -34,7 +34,7 @@ def test_rose_projection_planes_and_errors():
     _, v = fabric.rose(n, [4.0], "xy")
     assert v[9] == pytest.approx(4.0) and v[27] == pytest.approx(4.0)
     with pytest.raises(ValueError):
-        fabric.rose(n, [1.0], "yz")
+        fabric.rose(n, [1.0], "zx")
     with pytest.raises(ValueError):
         fabric.rose(n, [1.0], "xz", sector_deg=7.0)
 
