@@ -437,7 +437,7 @@ def start_of_shear(u: np.ndarray, tau: np.ndarray, sigma: float, event_u: np.nda
                    event_generation: np.ndarray, event_position: np.ndarray, width: float,
                    split_z: float, band: float, stress_window: float = 0.1e-3,
                    crush_window: float = 0.5e-3) -> dict:
-    """How the shear starts (issue 16, "A smooth start"): the largest tau/sigma [-] of the
+    """How the shear starts (docs/protocol.md §2, "A smooth start"): the largest tau/sigma [-] of the
     series rows up to stress_window [m] (an impulsive start overshoots the later peak there),
     and of the originals' crushes up to crush_window [m] the count and the share at the upper
     box's trailing wall (centre above split_z [m] and within band [m] of x = -width/2 + u),

@@ -1,4 +1,4 @@
-"""Seed-ensemble tables of the protocol studies (issue 16, docs/protocol.md).
+"""Seed-ensemble tables of the protocol studies (docs/protocol.md).
 
     /usr/bin/python3 -m analysis.protocol table SUMMARY.json... -o TABLE.csv [--md TABLE.md] [--curves C.csv]
     /usr/bin/python3 -m analysis.protocol compare A.csv B.csv --names A B -o CMP.md [--csv CMP.csv]

@@ -49,7 +49,7 @@ class ShearResult:
     # inertial number of the smallest particles (empty for results of older engines).
     crushing_summary: dict = field(default_factory=dict)
     # /stress_history: every original's id, diameter [m] and largest octahedral shear stress
-    # in shear q_max [Pa] (empty for results of engines before 2026-12-24, night)
+    # in shear q_max [Pa] (empty for results of engines without stress histories)
     stress_history: dict[str, np.ndarray] = field(default_factory=dict)
 
     # Convenience views of the resolved config (the engine echoes every key).

@@ -259,7 +259,7 @@ def box_outline(res: ShearResult) -> tuple[float, float, float, float]:
     return w, res.box_height * 1e3 / 2, h_final, res.final.shear_displacement * 1e3
 
 
-# ---------------------------------------------------------------- issue 6: rate and scaling studies
+# ---------------------------------------------------------------- rate and scaling studies
 def stress_ratio_curve(res: ShearResult, column: str = "shear_stress_nominal") -> tuple[np.ndarray, np.ndarray]:
     """(shear displacement [mm], column / target axial stress) over the shear stage."""
     u, tau = curve(res, column)

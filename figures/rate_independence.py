@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Rate independence (issue 6, docs/spec.md §2.4): the manifest's kind 'rate' runs, one row of
+"""Rate independence (docs/spec.md §2.4, "Loading rate"): the manifest's kind 'rate' runs, one row of
 panels per group and axial stress, τ/σ, height change and crushed originals against
 displacement for each velocity factor; peak and residual τ/σ per run (from the summaries)
 and the verdict of analysis.rate — the seed-ensemble test of analysis.protocol between the

@@ -1,11 +1,11 @@
 #!/usr/bin/python3
-"""Inertial-mass scaling of fragments on vs off (issue 6): the manifest's kind 'scaling' runs
+"""Inertial-mass scaling of fragments on vs off (docs/spec.md §2.3, "Time step"): the manifest's kind 'scaling' runs
 (the "on" run is usually an alias of the main run), τ/σ and crushed originals against
 displacement, peak τ/σ and final crushed count with their differences, compared with the
 seed-to-seed scatter of the same numbers where the manifest has kind 'seed' runs of the same
 group and axial stress. Writes scaling_effect.{png,pdf,caption.md,json}.
 
-Verdict (issue 6: "changes by less than the run-to-run scatter"): pass when |off − on| is below
+Verdict (the effect is "compared with the seed-to-seed scatter", docs/spec.md §2.3): pass when |off − on| is below
 the seed range (max − min over the distinct seed runs) for both numbers; not evaluable
 without at least two distinct seed runs.
 """

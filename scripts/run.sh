@@ -30,7 +30,10 @@ fi
 cmake --build "$BUILD" -j "$(nproc)"
 export PATH="$PWD/$BUILD/engine:$PATH"
 # The workflow (workflow/Snakefile, docs/workflow.md); its rules call Snakemake's own Python.
-SNAKEMAKE=(snakemake --cores "$(nproc)" --rerun-incomplete --keep-going --config build_dir="$BUILD")
+# Every Snakemake run goes through snakemake_lock.py: a killed run's stale lock is removed
+# (one line says so), a live run's stops this one (status 2).
+SM=(/usr/bin/python3 workflow/scripts/snakemake_lock.py snakemake)
+SNAKEMAKE=("${SM[@]}" --cores "$(nproc)" --rerun-incomplete --keep-going --config build_dir="$BUILD")
 
 case "$what" in
   main)
@@ -57,7 +60,7 @@ case "$what" in
     echo "== workflow, smoke profile -> results/smoke/index.html"
     "${SNAKEMAKE[@]}" --configfile config/profiles/smoke.yaml
     echo "== workflow, paper profile: dry run"
-    snakemake -n --quiet rules --cores 2
+    "${SM[@]}" -n --quiet rules --cores 2
     echo "== workflow, smoke profile through SLURM (one-node local cluster)"
     CRUSHBOX_BUILD="$BUILD" bash tests/workflow/test_slurm.sh
     ;;

@@ -40,5 +40,5 @@ foreach(t test_shear_prepare test_shear_run test_robustness)
 endforeach()
 gtest_discover_tests(test_shear_prepare DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_SETUP shear_state TIMEOUT 600)
 gtest_discover_tests(test_shear_run DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED shear_state TIMEOUT 600)
-# Issue 19: full disks (a tiny tmpfs, skipped without root), corrupt states, odd resumes.
+# Full disks (a tiny tmpfs, skipped without root), corrupt states, odd resumes.
 gtest_discover_tests(test_robustness DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED shear_state TIMEOUT 300)

@@ -1,4 +1,4 @@
-// Hostile input and failing output (issue 19), end to end through the built crushbox: a
+// Hostile input and failing output, end to end through the built crushbox: a
 // full disk, an output path that is a directory, corrupt state files, a checkpoint of the
 // other command, a changed key on --resume, an instability before the first forced
 // rebuild. Every case must end with exit status 2 (bad input) or 1 (failed write or run),

@@ -255,7 +255,7 @@ TEST(ShearConfigErrors, CrushingKeys) {
             std::string::npos);
   EXPECT_NE(error_of("crushing:\n  growth_ms: 0\n").find("run.yaml:2: crushing.growth_ms: must be > 0 [ms]"),
             std::string::npos);
-  // The step count of before 2026-12-18 is refused with what to write instead.
+  // The retired step count is refused with what to write instead.
   const std::string e = error_of("crushing:\n  growth_steps: 100000\n");
   EXPECT_NE(e.find("run.yaml:2: crushing.growth_steps: no longer a key: use crushing.growth_ms"), std::string::npos)
       << e;

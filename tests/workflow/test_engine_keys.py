@@ -1,6 +1,6 @@
 """The engine's key list (workflow/schemas/engine_keys.json and the key tables of
 docs/shear.md, both generated from `crushbox keys`)
-and the check of every planned run config against it (issue 19: a typo under `run:` must
+and the check of every planned run config against it (a typo under `run:` must
 fail before any job starts, naming the key; the dry run itself: test_workflow.py)."""
 import json
 import os

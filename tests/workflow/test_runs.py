@@ -63,7 +63,7 @@ def test_prepare_keys_equal_within_a_state():
         assert e["config"]["shear"]["displacement_mm"] == st["shear"]["displacement_mm"]
 
 
-def test_issue6_runs_and_aliases():
+def test_rate_and_scaling_runs_and_aliases():
     plan = Plan(load())
     rate = [e for e in plan.runs if e["kind"] == "rate"]
     assert len(rate) == 6

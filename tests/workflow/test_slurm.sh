@@ -51,7 +51,8 @@ t0=$SECONDS
 # The profile's thread counts are for paper-scale specimens; the smoke ones (a few hundred
 # particles) run fastest on one thread each, and the local node has only 2 CPUs.
 export OMP_WAIT_POLICY=PASSIVE
-snakemake --profile workflow/profiles/slurm \
+# Through snakemake_lock.py, as scripts/run.sh: the same directory as the smoke run's.
+/usr/bin/python3 workflow/scripts/snakemake_lock.py snakemake --profile workflow/profiles/slurm \
   --set-threads prepare=1 shear=1 prepare_validation=1 shear_validation=1 \
   --configfile config/profiles/smoke.yaml "$@" --config profile="$PROFILE_NAME" build_dir="$BUILD"
 echo "test_slurm: workflow through SLURM in $((SECONDS - t0)) s"

@@ -310,7 +310,7 @@ properties:
   figures:
     description: >-
       figure scripts figures/<name>.py to run, one rule each (the paper's figNN_<subject> and
-      the issue-6 studies rate_independence, scaling_effect); a name is a rule name, so a
+      the rate and scaling studies rate_independence, scaling_effect); a name is a rule name, so a
       lowercase identifier
     type: array
     uniqueItems: true

@@ -10,7 +10,7 @@ namespace crushbox {
 // commit recompiles one small file.
 const char* git_commit();
 
-// The wall-clock time now, UTC, as 2026-12-18T12:00:00Z (the provenance's timestamps).
+// The wall-clock time now, UTC, as YYYY-MM-DDThh:mm:ssZ (the provenance's timestamps).
 std::string utc_now();
 
 }  // namespace crushbox

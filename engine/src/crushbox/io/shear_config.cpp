@@ -193,9 +193,10 @@ const std::vector<Section>& sections() {
           {"stiffness_scale", CB_FIELD(stiffness_scale), kNone, def(1.0),
            in_oc(0, 1, " (a softer contact than kn_N_m, ks_N_m; the time step grows as 1/sqrt(scale))"),
            S::decided,
-           "(issue 16) multiplies `kn_N_m` and `ks_N_m` in the run; the time step follows as 1/√scale. A profile "
-           "may soften only where the ensemble test of docs/protocol.md passes. Part of the prepared state, which a "
-           "shear may soften but not stiffen (docs/shear.md, \"Softening a prepared specimen\")"},
+           "multiplies `kn_N_m` and `ks_N_m` in the run; the time step follows as 1/√scale. A profile may "
+           "soften only where the ensemble test passes (docs/protocol.md §4, \"Stiffness by ensemble\"). Part of "
+           "the prepared state, which a shear may soften but not stiffen (docs/shear.md, \"Softening a prepared "
+           "specimen\")"},
           {"friction", CB_FIELD(contact.mu), kNone, def(0.5), ge(0), S::spec, "particle–particle sliding friction"},
           {"rolling_friction", CB_FIELD(contact.mu_roll), kNone, def(0.1), ge(0), S::paper,
            "μr, particle–particle rolling friction"},
@@ -261,8 +262,9 @@ const std::vector<Section>& sections() {
            {at(0, true), {true, 0.0, true, displacement, "shear.displacement_mm"},
             " (0 = the full velocity from the first step)"},
            S::decided,
-           "(issue 16) the smooth start: the upper box's velocity ramps from 0 to `velocity_mm_s` while this "
-           "displacement is imposed (smoothstep in time; why: docs/shear.md); 0 = the impulsive start"},
+           "the smooth start: the upper box's velocity ramps from 0 to `velocity_mm_s` while this displacement "
+           "is imposed (smoothstep in time; why: docs/shear.md, the study: docs/protocol.md §2); 0 = the impulsive "
+           "start"},
           {"flap_length_mm", CB_FIELD(flap_length), kMm,
            {0.0, "max(20, displacement + 2·d_max)", nullptr,
             [](const ShearConfig& c) { return std::max(0.020, c.shear_displacement + 2.0 * c.max_diameter()); }},
@@ -276,8 +278,8 @@ const std::vector<Section>& sections() {
           {"crush_damping", CB_FIELD(shear_crush_damping), kNone,
            {0.0, "`shear.local_damping`", nullptr, [](const ShearConfig& c) { return c.shear_local_damping; }},
            in_co(0, 1), S::decided,
-           "(issue 16) local damping α of the crushing zone while shearing: the growing children and every "
-           "particle listed as their neighbour; elsewhere `shear.local_damping` acts (why: docs/protocol.md §4)"},
+           "local damping α of the crushing zone while shearing: the growing children and every particle "
+           "listed as their neighbour; elsewhere `shear.local_damping` acts (why: docs/protocol.md §4)"},
           {"damping_frame",
            CB_CHOICE(shear_damping_frame, (std::vector<const char*>{"box_halves", "absolute", "layers"}),
                      (std::vector<const char*>{

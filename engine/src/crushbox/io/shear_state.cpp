@@ -543,7 +543,7 @@ void read_state(const std::string& path, const h5::Group& root, Apparatus& a) {
   a.platen_contacts = st.attr_int64("platen_contacts");
   a.servo_integral_velocity = st.attr_double("servo_integral_velocity");
   a.shear_start_height = st.attr_double("shear_start_height");
-  // absent from states written before 2026-12-13 (then compression always ended at H)
+  // absent from states of engines that always ended compression at H
   a.compression_end_height = st.has_attr("compression_end_height") ? st.attr_double("compression_end_height")
                                                                     : a.cfg.box_height;
   a.shear_start_step = st.attr_int64("shear_start_step");
@@ -587,7 +587,7 @@ void read_state(const std::string& path, const h5::Group& root, Apparatus& a) {
     a.stress_history.restore(std::move(ids), column<double>(hg, "diameter", nr), column<double>(hg, "q_max", nr),
                              hg.attr_int64("first_step"));
   } else if (a.stage == Stage::shear) {
-    // a checkpoint of before 2026-12-24 (night): the record starts here, and says so
+    // a checkpoint of an engine without stress histories: the record starts here, and says so
     a.stress_history.begin(P, sim.step_count());
   }
 

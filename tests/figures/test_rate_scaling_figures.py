@@ -1,4 +1,4 @@
-"""The issue-6 figures (rate independence, inertial-mass scaling on/off) on synthetic
+"""The rate and scaling figures (rate independence, inertial-mass scaling on/off) on synthetic
 manifests: outputs exist and are byte-stable, the numbers are the summaries', the rate figure
 reports analysis.rate's ensemble test ("too few seeds" with one seed a side, "no effect" and
 "differs" on seed ensembles built for them), the scaling verdict against the seed scatter, and
@@ -127,7 +127,7 @@ def build_world(root: Path, rates: dict | None, lower: bool, scaling: dict | Non
         runs.append(entry(name, "seed", "q3.00", 3.0, 150, sd, path, scaling=True))
     write_summaries(runs)
     manifest = root / "manifest.json"
-    manifest.write_text(json.dumps({"profile": "synthetic6", "commit": "6abc123", "description": "issue 6 test",
+    manifest.write_text(json.dumps({"profile": "synthetic6", "commit": "6abc123", "description": "rate and scaling test",
                                     "claims": {"analysis": {"smooth_mm": SMOOTH_MM,
                                                             "residual_fraction": RESIDUAL_FRACTION}},
                                     "runs": runs}, indent=1))
