@@ -64,8 +64,31 @@ case "$what" in
     echo "== workflow, smoke profile through SLURM (one-node local cluster)"
     CRUSHBOX_BUILD="$BUILD" bash tests/workflow/test_slurm.sh
     ;;
+  refdata)
+    # bash scripts/run.sh refdata [PROFILE]: the finished results/<PROFILE> (run `main` or the
+    # profile's workflow first) as committed reference data in data/reference/<PROFILE>/
+    # (docs/reference_data.md); no HDF5 file is copied.
+    profile="${2:-default}"
+    /usr/bin/python3 workflow/scripts/collect_reference.py --results "results/$profile" \
+      --out "data/reference/$profile" --build-dir "$BUILD"
+    ;;
+  audit)
+    # bash scripts/run.sh audit RUN [PROFILE]: prepare and shear one run from scratch with the
+    # workflow's own rules in a temporary folder and compare its content digest with
+    # data/reference/<PROFILE>/runs/RUN/digest.json. Exit 0 identical, 1 different, 2 bad
+    # input, 3 the rerun failed. Its engine is this script's build, configured as the
+    # reference runs' was (docs/reference_data.md: what the bytes depend on).
+    run="${2:-}"
+    profile="${3:-default}"
+    if [ -z "$run" ]; then
+      echo "usage: bash scripts/run.sh audit RUN [PROFILE]   (runs: data/reference/<PROFILE>/runs/)" >&2
+      exit 2
+    fi
+    /usr/bin/python3 workflow/scripts/audit_run.py "$run" --profile "$profile" --build-dir "$BUILD" \
+      --cores "$(nproc)"
+    ;;
   *)
-    echo "usage: bash scripts/run.sh main|test" >&2
+    echo "usage: bash scripts/run.sh main|test|refdata [PROFILE]|audit RUN [PROFILE]" >&2
     exit 2
     ;;
 esac
