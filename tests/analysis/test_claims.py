@@ -865,3 +865,38 @@ def test_a_mean_that_is_rounding_noise_against_its_scatter_prints_as_zero():
     assert c.text().startswith("trend: 0 ± 1.31 mm, n = 2")
     c.mean = 0.25
     assert c.text().startswith("trend: 0.25 ± 1.31 mm")
+
+
+# ------------------------------------------------- every part from pass to fail, step by step
+def _blend(a, b, lam):
+    """Summary a moved the fraction lam of the way to summary b, in every number that differs."""
+    if isinstance(a, dict):
+        return {k: _blend(a[k], b[k], lam) if k in b else a[k] for k in a}
+    if isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        return [_blend(x, y, lam) for x, y in zip(a, b)]
+    if isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool) and a != b:
+        return a + lam * (b - a)
+    return a
+
+
+LAMBDAS = (0.0, 0.15, 0.3, 0.45, 0.6, 0.75, 1.0)
+_ORDER = {"pass": 0, "inconclusive": 1, "fail": 2}
+
+
+@pytest.mark.parametrize("cid,part,mutate", MUTATIONS, ids=[f"{c}-{p}" for c, p, _ in MUTATIONS])
+def test_each_part_moves_from_pass_to_fail_without_turning_back(cid, part, mutate):
+    """The passing world (five seeds, a tenth of the seed scatter) moved step by step towards the failing
+    mutation: the part's verdict goes pass → (inconclusive) → fail and never back, so every
+    part has near-threshold worlds on both sides of each of its flips."""
+    from analysis.claims.ensemble import Ensemble
+    from analysis.claims.registry import CLAIMS
+    claim = next(c for c in CLAIMS if c.id == cid)
+    base, bad = noisy_world(scale=0.1), noisy_world(scale=0.1, mutate=mutate)
+    seq = []
+    for lam in LAMBDAS:
+        runs = copy.deepcopy(base)
+        for r, m in zip(runs, bad):
+            r.s = _blend(r.s, m.s, lam)
+        seq.append(next(p.verdict for p in claim.evaluate(Ensemble(runs, CFG), CFG).parts if p.name == part))
+    assert seq[0] == "pass" and seq[-1] == "fail", seq
+    assert all(_ORDER[a] <= _ORDER[b] for a, b in zip(seq, seq[1:])), seq
