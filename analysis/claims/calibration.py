@@ -122,17 +122,19 @@ def render_null(rows: list[dict], alpha: float = 0.025) -> str:
 
 def observed_world(claim: dict) -> list[list[Spec]]:
     """A claims.json claim's parts as specs: each comparison's ensemble mean and own seed sd
-    (None where it has no scatter: a single seed, or identical seeds — those are left out,
-    as nothing can be drawn for them)."""
+    (0 for identical seeds, which then stay identical; comparisons on a single seed, with no
+    scatter to draw from, are left out). Censoring is not simulated: a censored comparison is
+    drawn as if its recorded values were measured."""
     out = []
     for p in claim.get("parts", []):
         specs = []
         for c in p.get("comparisons", []):
             vals = [v for v in (c.get("values") or {}).values() if v is not None]
-            if len(vals) < 2 or np.ptp(vals) == 0 or c.get("mean") is None:
+            if len(vals) < 2 or c.get("mean") is None:
                 continue
             band = tuple(c["band"]) if c.get("band") else None
-            specs.append(Spec(float(c["mean"]), float(np.std(vals, ddof=1)), float(c.get("margin") or 0.0),
+            specs.append(Spec(float(c["mean"]), float(np.std(vals, ddof=1)) if np.ptp(vals) > 0 else 0.0,
+                              float(c.get("margin") or 0.0),
                               band, bool(c.get("only_fails"))))
         if any(not s.only_fails for s in specs):
             out.append(specs)
@@ -157,7 +159,8 @@ def power_table(report: dict, seeds: list[int], draws: int, seed: int = 0) -> li
 
 def render(rows: list[dict], seeds: list[int], source: str, draws: int) -> str:
     L = [f"Power of the verdicts in the world of `{source}` (true means and seed sds = its ensemble means and "
-         f"own sds, normal scatter; {draws} draws per cell; pass / fail rate at n seeds):", "",
+         f"own sds, normal scatter, censoring not simulated, single-seed comparisons left out; {draws} draws per "
+         "cell; pass / fail rate at n seeds):", "",
          "| claim | verdict there | comparisons | " + " | ".join(f"{n} seeds: pass / fail" for n in seeds) + " |",
          "|---|---|---|" + "---|" * len(seeds)]
     for r in rows:

@@ -9,6 +9,7 @@ errors. The rates measured here are written in docs/claims.md ("Calibration").
 """
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -92,3 +93,30 @@ def test_power_in_a_world_of_clear_effects():
     assert r["pass"] >= 0.8, r
     r = rates([[Spec(-MARGIN - 4 * x, x, MARGIN) for x in s]], 5, 300, rng, CFG)
     assert r["fail"] >= 0.9, r
+
+
+def _report(mean, values):
+    return {"ensemble": {"alpha": ALPHA, "fallback_sd": {}},
+            "claims": [{"id": "CX", "verdict": "pass", "parts": [{"comparisons": [
+                {"mean": mean, "values": values, "margin": 0.0, "band": None, "only_fails": False}]}]}]}
+
+
+def test_power_table_in_an_observed_world():
+    from analysis.claims.calibration import power_table
+    clear = power_table(_report(1.0, {"1": 0.95, "2": 1.0, "3": 1.05}), [3], 200)[0][3]
+    assert clear["pass"] == 1.0
+    null = power_table(_report(0.0, {"1": -0.1, "2": 0.0, "3": 0.1}), [3], 400)[0][3]
+    assert null["pass"] <= 0.08 and null["fail"] <= 0.08
+
+
+def test_calibration_cli_bad_input_exit_2(tmp_path, capsys):
+    from analysis.claims.calibration import main
+    bad = tmp_path / "claims.json"
+    bad.write_text("{not json")
+    assert main(["--claims", str(bad)]) == 2
+    assert "claims.json" in capsys.readouterr().err
+    out = tmp_path / "power.md"
+    good = tmp_path / "good.json"
+    good.write_text(json.dumps(_report(1.0, {"1": 0.9, "2": 1.0, "3": 1.1})))
+    assert main(["--claims", str(good), "--seeds", "3", "--draws", "20", "--out", str(out)]) == 0
+    assert "| CX | pass | 1 | 100% / 0% |" in out.read_text()
