@@ -2,6 +2,7 @@
 # The two entry points of the README, on a fresh Debian 12 machine as root:
 #   bash scripts/run.sh main   install what is missing, build (Release), run the main job
 #   bash scripts/run.sh test   install what is missing, build (Release), run every test
+# and for the committed data (docs/reference_data.md): fromdata, refdata, audit.
 # Re-running skips packages already installed and an up-to-date build.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -22,6 +23,15 @@ if [ ${#missing[@]} -gt 0 ]; then
   apt-get update -o DPkg::Lock::Timeout=600
   apt-get install -y --no-install-recommends -o DPkg::Lock::Timeout=600 "${missing[@]}"
 fi
+
+case "$what" in
+  fromdata)
+    # bash scripts/run.sh fromdata [PROFILE]: claims, the figures the summaries can draw and
+    # the index from the committed data/reference/<PROFILE>/ alone -> results/<PROFILE>-fromdata/
+    # (docs/reference_data.md). Before the build: it needs neither the engine nor HDF5 results.
+    exec /usr/bin/python3 workflow/scripts/fromdata.py --profile "${2:-default}"
+    ;;
+esac
 
 BUILD="${CRUSHBOX_BUILD:-build}"
 if [ ! -f "$BUILD/build.ninja" ]; then
@@ -88,7 +98,7 @@ case "$what" in
       --cores "$(nproc)"
     ;;
   *)
-    echo "usage: bash scripts/run.sh main|test|refdata [PROFILE]|audit RUN [PROFILE]" >&2
+    echo "usage: bash scripts/run.sh main|test|fromdata [PROFILE]|refdata [PROFILE]|audit RUN [PROFILE]" >&2
     exit 2
     ;;
 esac

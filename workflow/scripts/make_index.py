@@ -2,7 +2,8 @@
 """Write the static index page of a profile: results/<profile>/index.html.
 
     make_index.py --manifest M --figures-dir D --figures fig04_psd ... \
-                  --claims-json claims.json --claims-md claims.md [--parameters parameters.md] -o index.html
+                  --claims-json claims.json --claims-md claims.md [--parameters parameters.md] \
+                  [--needs-main-job NAME:REASON ...] [--note TEXT] -o index.html
 
 One self-standing HTML file (inline CSS, no scripts, no network): the profile, commit,
 seeds and shear velocities with inertial numbers (from the manifest), the claims table
@@ -10,6 +11,10 @@ seeds and shear velocities with inertial numbers (from the manifest), the claims
 PDF) with its caption (D/<name>.caption.md). Links are relative, so the page opens from disk
 wherever the results folder is copied. Markdown is rendered by the small converter below
 (headings, paragraphs, lists, tables, emphasis, code, links): no package needed.
+
+--needs-main-job marks a figure that could not be drawn here (a page regenerated from the
+committed reference data, workflow/scripts/fromdata.py: it needs the HDF5 results) with its
+reason instead of calling it missing; --note adds a paragraph under the title.
 """
 from __future__ import annotations
 
@@ -29,7 +34,7 @@ table{border-collapse:collapse;margin:.8em 0;font-size:.9em}
 td,th{border:1px solid #bbb;padding:.25em .5em;vertical-align:top;text-align:left}
 th{background:#f0f0f0}code{background:#f4f4f4;padding:0 .2em}
 figure{margin:1.5em 0;padding:1em;border:1px solid #ddd}figure img{max-width:100%}
-.meta td:first-child{font-weight:bold}.missing{color:#a00}
+.meta td:first-child{font-weight:bold}.missing{color:#a00}.needs{color:#735c00}
 .pass{background:#e3f4e3}.fail{background:#f8e0e0}.ne{background:#f2f2f2}.inc{background:#fbf3d5}
 nav a{margin-right:.8em}
 table.grid td{vertical-align:middle}table.grid img{height:64px;margin:0 2px;border:1px solid #ccc}
@@ -147,9 +152,11 @@ def _verdict_class(row: list[str]) -> str:
 VERDICT_CLASS = {"pass": "pass", "fail": "fail", "inconclusive": "inc", "not evaluable": "ne"}
 
 
-def verdict_grid(claims_json: str | None, figures_dir: str, rel) -> str:
+def verdict_grid(claims_json: str | None, figures_dir: str, rel, needs: dict[str, str] | None = None) -> str:
     """One row per claim from claims.json: verdict, our number beside the paper's, how many
-    seeds agree, and thumbnails of the figures that decide it (linked to the figure below)."""
+    seeds agree, and thumbnails of the figures that decide it (linked to the figure below);
+    a figure of `needs` (name: reason) is named with "needs the main job"."""
+    needs = needs or {}
     try:
         with open(claims_json or "", encoding="utf-8") as f:
             data = json.load(f)
@@ -161,7 +168,10 @@ def verdict_grid(claims_json: str | None, figures_dir: str, rel) -> str:
         thumbs = []
         for name in e.get("figures", []):
             png = os.path.join(figures_dir, f"{name}.png")
-            if os.path.exists(png):
+            if name in needs:
+                thumbs.append(f'<a href="#{html.escape(name)}" class="needs" title="{html.escape(needs[name])}">'
+                              f'{html.escape(name)} (needs the main job)</a>')
+            elif os.path.exists(png):
                 thumbs.append(f'<a href="#{html.escape(name)}"><img src="{rel(png)}" alt="{html.escape(name)}" '
                               f'title="{html.escape(name)}"></a>')
             else:
@@ -229,6 +239,15 @@ def read(path: str | None) -> str | None:
         return f.read()
 
 
+def needs_main_job(items: list[str]) -> dict[str, str]:
+    """{figure: reason} of the --needs-main-job NAME:REASON arguments (the reason may be empty)."""
+    out = {}
+    for item in items:
+        name, _, reason = item.partition(":")
+        out[name.strip()] = reason.strip()
+    return out
+
+
 def run_table(runs: list[dict]) -> str:
     rows = ["<table><tr><th>kind</th><th>runs</th><th>axial stress [kPa]</th><th>seeds</th>"
             "<th>shear velocity [mm/s]</th><th>inertial number (median)</th></tr>"]
@@ -255,6 +274,9 @@ def main(argv=None) -> int:
     ap.add_argument("--claims-json")
     ap.add_argument("--claims-md")
     ap.add_argument("--parameters")
+    ap.add_argument("--needs-main-job", nargs="*", default=[], metavar="NAME:REASON",
+                    help="figures not drawn here because they need the main job's HDF5 results")
+    ap.add_argument("--note", help="a paragraph under the title (where the page comes from)")
     ap.add_argument("-o", "--output", required=True)
     a = ap.parse_args(argv)
 
@@ -271,6 +293,7 @@ def main(argv=None) -> int:
     runs = man.get("runs", [])
     seeds = man.get("seeds") or sorted({r["seed"] for r in runs})
     engine = sorted({r.get("engine_commit") for r in runs if r.get("engine_commit")})
+    needs = needs_main_job(a.needs_main_job)
 
     h = [
         "<!DOCTYPE html>",
@@ -279,6 +302,7 @@ def main(argv=None) -> int:
         f"<style>{CSS}</style></head><body>",
         f"<h1>crushbox reproduction — profile <code>{html.escape(profile)}</code></h1>",
         f"<p>{html.escape(man.get('description', ''))}</p>",
+        *([f'<p class="proto">{inline(a.note)}</p>'] if a.note else []),
         '<table class="meta">',
         f"<tr><td>profile</td><td>{html.escape(profile)}</td></tr>",
         f"<tr><td>commit</td><td><code>{html.escape(commit)}</code>{dirty}</td></tr>",
@@ -298,7 +322,7 @@ def main(argv=None) -> int:
     counts = verdict_counts(a.claims_json) if a.claims_json else {}
     if counts:
         h.append("<p>Verdicts: " + ", ".join(f"{html.escape(k)} {v}" for k, v in sorted(counts.items())) + ".</p>")
-    h.append(verdict_grid(a.claims_json, a.figures_dir, rel))
+    h.append(verdict_grid(a.claims_json, a.figures_dir, rel, needs))
     md = read(a.claims_md)
     if md is None:
         h.append('<p class="missing">claims.md is missing.</p>')
@@ -315,6 +339,10 @@ def main(argv=None) -> int:
         pdf = os.path.join(a.figures_dir, f"{name}.pdf")
         cap = read(os.path.join(a.figures_dir, f"{name}.caption.md"))
         h.append(f'<figure id="{html.escape(name)}"><h3>{html.escape(name)}</h3>')
+        if name in needs:
+            why = f": {inline(needs[name])}" if needs[name] else ""
+            h.append(f'<p class="needs"><b>needs the main job</b>{why}. Not drawn on this page.</p></figure>')
+            continue
         if os.path.exists(png):
             h.append(f'<a href="{rel(png)}"><img src="{rel(png)}" alt="{html.escape(name)}"></a>')
         else:
