@@ -72,7 +72,8 @@ def check(runs: list[RunData], cfg: dict) -> dict:
         e["agree_label"] = agree_label(e)
     counts = {k: sum(1 for e in out if e["verdict"] == k) for k in VERDICTS}
     return {"claims": out, "counts": counts, "tension": tension(E, cfg), "seeds": E.seeds(),
-            "protocol": protocol(runs), "run_checks": {"gated": E.gates, **cfg.get("run_checks", {})},
+            "protocol": protocol(runs), "protocol_text": protocol_text(protocol(runs), E.seeds()),
+            "run_checks": {"gated": E.gates, **cfg.get("run_checks", {})},
             "ensemble": cfg["ensemble"], "onset": onset_context(runs, cfg)}
 
 
@@ -127,16 +128,23 @@ def _zone(pr: dict) -> str:
     return f" (crushing zone {_rng(z)})" if z and z != pr.get("local_damping") else ""
 
 
+def protocol_text(pr: dict, seeds: list[int]) -> str:
+    """The protocol the verdicts rest on, as one sentence: the claims page's header, and the
+    index's, which reads it from claims.json (`protocol_text`)."""
+    gd = pr.get("growth_duration_s")
+    growth = _rng([x * 1e3 for x in gd], "{:.3g}") + " ms" if gd else "–"
+    return (f"shear velocity {_rng(pr.get('shear_velocity_mm_s'))} mm/s, inertial number (median) "
+            f"{_rng(pr.get('inertial_number_median'), '{:.2g}')}, stiffness scale {_rng(pr.get('stiffness_scale'))}, "
+            f"local damping {_rng(pr.get('local_damping'))}{_zone(pr)}, growth {growth}; "
+            f"seeds {', '.join(map(str, seeds)) or '–'}")
+
+
 def render_md(report: dict, profile: str, commit: str) -> str:
     pr = report.get("protocol", {})
     ens = report.get("ensemble", {})
     on = report.get("onset", {})
-    gd = pr.get("growth_duration_s")
-    growth = _rng([x * 1e3 for x in gd], "{:.3g}") + " ms" if gd else "–"
     L = [f"# Claims of the paper, checked on profile `{profile}`", "",
-         f"Commit `{commit}`. **Protocol:** shear velocity {_rng(pr.get('shear_velocity_mm_s'))} mm/s, inertial "
-         f"number (median) {_rng(pr.get('inertial_number_median'), '{:.2g}')}, stiffness scale "
-         f"{_rng(pr.get('stiffness_scale'))}, local damping {_rng(pr.get('local_damping'))}{_zone(pr)}, growth {growth}; seeds {', '.join(map(str, report.get('seeds', []))) or '–'}.",
+         f"Commit `{commit}`. **Protocol:** {protocol_text(pr, report.get('seeds', []))}.",
          "",
          "Verdicts: " + ", ".join(f"{n} {v}" for v, n in report["counts"].items()) + ". A part passes when the "
          f"ensemble mean holds with a margin of t·SE (one-sided α = {ens.get('alpha')}, scatter measured over the "

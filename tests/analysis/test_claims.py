@@ -857,6 +857,14 @@ def test_the_protocol_line_states_a_crushing_zone_damped_apart_from_the_bulk():
     assert report._zone({"local_damping": [0.0, 0.0], "crush_damping": [0.7, 0.7]}) == " (crushing zone 0.7)"
     assert report._zone({"local_damping": [0.3, 0.3], "crush_damping": [0.3, 0.3]}) == ""
     assert report._zone({"local_damping": [0.3, 0.3]}) == ""
+    pr = {"shear_velocity_mm_s": [1000, 1000], "inertial_number_median": [0.01, 0.02], "stiffness_scale": [1, 1],
+          "local_damping": [0.0, 0.0], "crush_damping": [0.7, 0.7], "growth_duration_s": [3e-3, 3e-3]}
+    text = report.protocol_text(pr, [1, 2])
+    assert text == ("shear velocity 1000 mm/s, inertial number (median) 0.01–0.02, stiffness scale 1, "
+                    "local damping 0 (crushing zone 0.7), growth 3 ms; seeds 1, 2")
+    rep = check(world(seeds=(1, 2)), CFG)
+    assert rep["protocol_text"] == report.protocol_text(rep["protocol"], [1, 2])
+    assert f"**Protocol:** {rep['protocol_text']}." in claims.render_md(rep, "synthetic", "abc")
 
 
 def test_a_mean_that_is_rounding_noise_against_its_scatter_prints_as_zero():

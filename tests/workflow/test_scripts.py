@@ -102,11 +102,10 @@ def test_index_verdict_grid_one_row_per_claim_with_thumbnails(tmp_path):
     assert '<img src="figures/fig09_size_classes.png"' in h and 'href="#fig10_shear_stress"' in h
     assert "not evaluable: run checks" in h and '<tr class="ne">' in h
     assert "<td>1/2 (every step), 2/2 (trends)</td>" in h
-    line = make_index.protocol_line(str(p))
-    assert "1000 mm/s" in line and "0.01–0.02" in line and "stiffness scale 1" in line and "seeds 1, 2" in line
-    assert "growth 3 ms" in line and "local damping 0.3," in line
-    # a crushing zone damped apart from the bulk (shear.crush_damping) is stated beside it
+    # the index shows the claims checker's own sentence (one renderer: report.protocol_text)
     d = json.loads(p.read_text())
-    d["protocol"].update(local_damping=[0.0, 0.0], crush_damping=[0.7, 0.7])
+    assert make_index.protocol_line(str(p)) == ""            # a claims.json without it: nothing
+    d["protocol_text"] = "shear velocity 1000 mm/s, growth <3> ms; seeds 1, 2"
     p.write_text(json.dumps(d))
-    assert "local damping 0 (crushing zone 0.7), growth" in make_index.protocol_line(str(p))
+    assert make_index.protocol_line(str(p)) == \
+        '<p class="proto"><b>Protocol:</b> shear velocity 1000 mm/s, growth &lt;3&gt; ms; seeds 1, 2.</p>'

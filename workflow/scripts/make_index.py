@@ -189,26 +189,16 @@ def verdict_grid(claims_json: str | None, figures_dir: str, rel, needs: dict[str
 
 
 def protocol_line(claims_json: str | None) -> str:
-    """The protocol the verdicts rest on (claims.json `protocol`)."""
+    """The protocol the verdicts rest on, as the claims checker wrote it (claims.json
+    `protocol_text`, analysis/claims/report.py `protocol_text`: one renderer for both pages)."""
     try:
         with open(claims_json or "", encoding="utf-8") as f:
-            pr = json.load(f).get("protocol") or {}
-    except (OSError, ValueError):
+            text = json.load(f).get("protocol_text")
+    except (OSError, ValueError, AttributeError):
         return ""
-
-    def rng(x, fmt="{:g}"):
-        if not x:
-            return "–"
-        return fmt.format(x[0]) if x[0] == x[1] else f"{fmt.format(x[0])}–{fmt.format(x[1])}"
-    gd = pr.get("growth_duration_s")
-    growth = rng([v * 1e3 for v in gd], "{:.3g}") + " ms" if gd else "–"
-    z = pr.get("crush_damping")  # the crushing zone's α (shear.crush_damping) where it differs
-    zone = f" (crushing zone {rng(z)})" if z and z != pr.get("local_damping") else ""
-    return (f'<p class="proto"><b>Protocol:</b> shear velocity {rng(pr.get("shear_velocity_mm_s"))} mm/s, '
-            f'inertial number (median) {rng(pr.get("inertial_number_median"), "{:.2g}")}, stiffness scale '
-            f'{rng(pr.get("stiffness_scale"))}, local damping {rng(pr.get("local_damping"))}{zone}, '
-            f'growth {html.escape(growth)}, seeds '
-            f'{", ".join(map(str, pr.get("seeds", []))) or "–"}.</p>')
+    if not isinstance(text, str) or not text:
+        return ""
+    return f'<p class="proto"><b>Protocol:</b> {html.escape(text)}.</p>'
 
 
 # ---------------------------------------------------------------- the page
