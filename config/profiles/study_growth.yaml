@@ -1,4 +1,4 @@
-# Protocol study 4 (issue 16 step 3, docs/protocol.md "Growth"): the convergence of the
+# Protocol study 4 (issue 16 step 3, docs/notebook/study_growth.md): the convergence of the
 # children's growth duration at the protocol of study 1 (study_scatter: 250 kPa, 200 mm/s
 # after the 0.5 mm ramp, stiffness x 0.1, d_lim 3.2 mm, UFR 1e-5), seeds 1-3, at q0 = 3.0
 # and 5.5 MPa, sheared 8.8 mm. Growth 1.5 ms (study 1's) in the main matrix, 0.5, 4.5 and
@@ -38,14 +38,14 @@ variants:
 # A child advances its growth only while its mean stress is at most
 # crushing.growth_pause_stress_ratio x the axial stress (default 5, docs/shear.md): the same
 # durations with the limit at 2, so that a growing child cannot build the force that
-# crushes its neighbours however short the ramp (docs/protocol.md, "Growth").
+# crushes its neighbours however short the ramp (docs/notebook/study_growth.md).
   p2g05:
     crushing: {growth_ms: 0.5, growth_pause_stress_ratio: 2}
   p2g15:
     crushing: {growth_ms: 1.5, growth_pause_stress_ratio: 2}
   p2g45:
     crushing: {growth_ms: 4.5, growth_pause_stress_ratio: 2}
-# The convergence again with local damping 0.1 (docs/protocol.md, "Growth at alpha = 0.1");
+# The convergence again with local damping 0.1 (docs/notebook/study_growth.md, "Growth at alpha = 0.1");
 # and the literal d_lim = 1 mm cascade at each duration, seed 1's q0 = 3.0 MPa specimen to
 # 4 mm (issue 16 step 3: the particle count against the displacement).
   a01g15:
@@ -58,7 +58,7 @@ variants:
   a01g135:
     shear: {local_damping: 0.1}
     crushing: {growth_ms: 13.5}
-# alpha = 0.3 and 0.5 (why: docs/protocol.md, "Growth at alpha = 0.1"); at 0.3, the default
+# alpha = 0.3 and 0.5 (why: docs/notebook/study_growth.md, "Growth at alpha = 0.1"); at 0.3, the default
 # profile's damping, the growth convergence of both groups (docs/protocol.md, section 5).
   a03g45:
     shear: {local_damping: 0.3}
@@ -70,7 +70,7 @@ variants:
     shear: {local_damping: 0.3}
     crushing: {growth_ms: 13.5}
 # q0 = 3.0 MPa at 40.5 ms, with contact dashpots instead of local damping, and in the layers
-# damping frame (docs/protocol.md, sections 3 and 4).
+# damping frame (docs/notebook/study_growth.md and study_rate.md).
   a03g405:
     groups: [q3.00]
     shear: {local_damping: 0.3}
@@ -105,7 +105,7 @@ variants:
     shear: {local_damping: 0.1, displacement_mm: 4.0}
     crushing: {growth_ms: 13.5, d_lim_mm: 1.0}
     output: {snapshots_mm: [0, 2.0, 4.0]}
-# Damping only where crushes release energy (docs/protocol.md, section 4, "Damping where the
+# Damping only where crushes release energy (docs/notebook/study_rate.md, "Damping where the
 # crushes are"): no local damping in the bulk, alpha = 0.7 on the growing children and their
 # listed neighbours (shear.crush_damping); its growth convergence.
   z07g45:

@@ -1,4 +1,4 @@
-# Protocol study 2 (issue 16, docs/protocol.md "A smooth start"), at the default profile's
+# Protocol study 2 (issue 16, docs/notebook/study_start.md), at the default profile's
 # protocol (config/profiles/default.yaml: 1000 mm/s, stiffness x1, UFR 1e-2, only the
 # originals crush, growth 3 ms) where the impulsive start was found: q0 = 5.5 MPa at
 # 300 kPa, 3 seeds, the first 1 mm of shear with the 0.5 mm ramp (the `ensemble` table)

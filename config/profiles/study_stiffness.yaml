@@ -1,8 +1,8 @@
-# Protocol study 3 (issue 16 step 4, docs/protocol.md "Stiffness"): study 1 (study_scatter)
+# Protocol study 3 (issue 16 step 4, docs/notebook/study_stiffness.md): study 1 (study_scatter)
 # again at the paper's contact stiffness (kn = 5.5e8 N/m, stiffness_scale 1), seeds 1-3, to
 # test whether stiffness x 0.1 changes any measure beyond the seed scatter. The children grow
 # over 15 ms, ten times study 1's 1.5 ms, so that a growing child builds force on jammed
-# neighbours at study 1's rate kn * dr/dt (docs/protocol.md, "Stiffness"); every other key is
+# neighbours at study 1's rate kn * dr/dt (docs/notebook/study_stiffness.md); every other key is
 # study 1's. The test compares this ensemble with study 1's committed table.
 #   snakemake --cores 2 --configfile config/profiles/study_stiffness.yaml -- protocol
 profile: study_stiffness
@@ -39,7 +39,7 @@ compare: [[study_scatter/ensemble, ensemble], [g15, g45], [g15, g135], [study_gr
 series:
   z07g450rate: {z07g450: 200 mm/s, v100z07g450: 100 mm/s, v50z07g450: 50 mm/s}
 # The rate series of both stiffnesses in the measures that decide the stiffness test
-# (docs/protocol.md, section 4, continued), over the finished tables: `-- trends`
+# (docs/notebook/study_stiffness.md), over the finished tables: `-- trends`
 trends:
   unbreakablerate:
     x_label: shear velocity [mm/s]
@@ -59,7 +59,7 @@ trends:
                           study_stiffness/v50z07g450: 50}
       x 0.1, growth 4.5 ms: {study_growth/z07g45: 200, study_growth/v100z07g45: 100, study_growth/v50z07g45: 50}
 
-# Growth at the paper's stiffness (docs/protocol.md, "Stiffness"; issue 16 step 3): the same
+# Growth at the paper's stiffness (docs/notebook/study_stiffness.md; issue 16 step 3): the same
 # specimens' first 4 mm with children growing over 1.5, 4.5 and 13.5 ms; and 8.8 mm with
 # 45 ms, study_growth's 4.5 ms at x 0.1 in units of the growth's force rate kn * dr/dt.
 variants:
@@ -85,18 +85,18 @@ variants:
     output: {snapshots_mm: [0, 2.0, 4.0, 8.8]}
 
 # The stiffness test of the unbreakable specimens again with local damping 0.1, the damping
-# of study_scatter's variant a01 (why: docs/protocol.md, "Rate").
+# of study_scatter's variant a01 (why: docs/notebook/study_rate.md).
   a01:
     groups: [unbreakable]
     shear: {local_damping: 0.1}
 # and the breakable specimens with local damping 0.1, the growth (15 ms, the main matrix's)
 # matched in kn * dr/dt to study_scatter's a01b15 (x 0.1, 1.5 ms); seeds 2 and 3 (why two:
-# docs/protocol.md, "Stiffness").
+# docs/notebook/study_stiffness.md).
   a01b:
     groups: [q5.50]
     seeds: [2, 3]
     shear: {local_damping: 0.1}
-# No local damping in the bulk (docs/protocol.md, section 4, "Damping where the crushes are"):
+# No local damping in the bulk (docs/notebook/study_rate.md, "Damping where the crushes are"):
 # the unbreakable side of the stiffness test at alpha = 0.
   a00:
     groups: [unbreakable]

@@ -107,7 +107,8 @@ def test_overlays(overlay):
     for a, b in zip(base.simulations(), plan.simulations()):
         if a["kind"] == "main":
             contact = dict(b["config"].get("contact") or {})
-            # the default profile's x 0.1 is declared and tested in docs/protocol.md, section 4
+            # the default profile's x 0.1 is declared in docs/protocol.md, section 5, and tested
+            # in docs/notebook/study_stiffness.md
             assert contact.pop("stiffness_scale", 1.0) == {"smoke": 1.0, "default": 0.1}[overlay]
             assert (a["config"].get("contact") or {}) == contact
             assert a["config"].get("dynamics") == b["config"].get("dynamics")
