@@ -41,24 +41,43 @@ class Spec:
     only_fails: bool = False
 
 
-def draw_claim(parts: list[list[Spec]], n: int, rng: np.random.Generator, cfg: dict) -> str:
+def noise(rng: np.random.Generator, n: int, kind: str = "normal") -> np.ndarray:
+    """n draws of unit-variance, zero-mean seed scatter: normal, heavy-tailed (Student's t
+    with 3 degrees of freedom), or skewed to the right: a centred lognormal of log-sd 0.5
+    ("skew", skewness 1.75) or 1 ("strong-skew", skewness 6.2)."""
+    if kind == "normal":
+        return rng.normal(0.0, 1.0, n)
+    if kind == "t3":
+        return rng.standard_t(3, n) / math.sqrt(3.0)
+    if kind in SKEW:
+        w = math.exp(SKEW[kind] ** 2)
+        return (rng.lognormal(0.0, SKEW[kind], n) - math.sqrt(w)) / math.sqrt((w - 1) * w)
+    raise ValueError(f"unknown noise {kind!r}")
+
+
+SKEW = {"skew": 0.5, "strong-skew": 1.0}
+NOISES = ("normal", "t3", *SKEW)
+
+
+def draw_claim(parts: list[list[Spec]], n: int, rng: np.random.Generator, cfg: dict, kind: str = "normal") -> str:
     """One draw: every comparison measured on n seeds, the claim judged by the checker."""
     ps = []
     for i, specs in enumerate(parts):
         p = Part(f"part {i}", explain=False)
         for j, s in enumerate(specs):
-            vals = rng.normal(s.mean, s.sd, n)
+            vals = s.mean + s.sd * noise(rng, n, kind)
             p.comparisons.append(Comparison(f"c{i}.{j}", f"q{i}.{j}", {k + 1: float(v) for k, v in enumerate(vals)},
                                             margin=s.margin, band=s.band, only_fails=s.only_fails))
         ps.append(p.finish(cfg, ""))
     return verdict_of("sim", ps, {}, "").verdict
 
 
-def rates(parts: list[list[Spec]], n: int, draws: int, rng: np.random.Generator, cfg: dict) -> dict:
+def rates(parts: list[list[Spec]], n: int, draws: int, rng: np.random.Generator, cfg: dict,
+          kind: str = "normal") -> dict:
     """Claim-level rates over `draws` draws, each with its Monte-Carlo standard error."""
     counts = {PASS: 0, FAIL: 0, INCONCLUSIVE: 0}
     for _ in range(draws):
-        v = draw_claim(parts, n, rng, cfg)
+        v = draw_claim(parts, n, rng, cfg, kind)
         counts[v] = counts.get(v, 0) + 1
     out = {}
     for v in (PASS, FAIL, INCONCLUSIVE):
@@ -95,7 +114,8 @@ def edge_of_fail_null(k: int, rng: np.random.Generator) -> list[list[Spec]]:
             [Spec(-MARGIN, x, MARGIN) for x in s[half:]]]
 
 
-def null_table(seeds=(2, 3, 5), sizes=(4, 20, 75), draws=None, seed: int = 0, alpha: float = 0.025) -> list[dict]:
+def null_table(seeds=(2, 3, 5), sizes=(4, 20, 75), draws=None, seed: int = 0, alpha: float = 0.025,
+               kind: str = "normal") -> list[dict]:
     """The claim-level false-pass and false-fail rates at the edges of the nulls."""
     draws = draws or {4: 2000, 20: 1000, 75: 400}
     cfg = {"ensemble": {"alpha": alpha, "fallback_sd": {}}}
@@ -103,14 +123,15 @@ def null_table(seeds=(2, 3, 5), sizes=(4, 20, 75), draws=None, seed: int = 0, al
     for k in sizes:
         for n in seeds:
             rng = np.random.default_rng(seed + 100 * n + k)
-            fp = rates(edge_of_pass_null(k, rng), n, draws[k], rng, cfg)
-            ff = rates(edge_of_fail_null(k, rng), n, draws[k], rng, cfg)
-            rows.append({"comparisons": k, "seeds": n, "false_pass": fp, "false_fail": ff})
+            fp = rates(edge_of_pass_null(k, rng), n, draws[k], rng, cfg, kind)
+            ff = rates(edge_of_fail_null(k, rng), n, draws[k], rng, cfg, kind)
+            rows.append({"comparisons": k, "seeds": n, "false_pass": fp, "false_fail": ff, "noise": kind})
     return rows
 
 
 def render_null(rows: list[dict], alpha: float = 0.025) -> str:
-    L = [f"Claim-level error rates at the edges of the nulls (stated level {alpha:g} per side; normal scatter, "
+    kind = rows[0].get("noise", "normal") if rows else "normal"
+    L = [f"Claim-level error rates at the edges of the nulls (stated level {alpha:g} per side; {kind} scatter, "
          f"seed sds log-uniform over {SD_RANGE[0]:g}–{SD_RANGE[1]:g}, margin {MARGIN:g}; ± Monte-Carlo se):", "",
          "| comparisons | seeds | draws | false pass | false fail |", "|---|---|---|---|---|"]
     for r in rows:
@@ -173,12 +194,14 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description="Power of a profile's claim verdicts, by simulation.")
     ap.add_argument("--claims", type=Path, help="a claims.json: the power of its verdicts")
     ap.add_argument("--null", action="store_true", help="the error rates at the edges of the nulls")
+    ap.add_argument("--noise", choices=NOISES, default="normal",
+                    help="seed scatter of the null worlds")
     ap.add_argument("--seeds", type=int, nargs="+", default=[3, 5, 10])
     ap.add_argument("--draws", type=int, default=400)
     ap.add_argument("--out", type=Path, help="markdown table (default: stdout)")
     a = ap.parse_args(argv)
     if a.null:
-        text = render_null(null_table())
+        text = render_null(null_table(kind=a.noise))
         if a.out:
             write_text_atomic(a.out, text)
         else:

@@ -120,3 +120,10 @@ def test_calibration_cli_bad_input_exit_2(tmp_path, capsys):
     good.write_text(json.dumps(_report(1.0, {"1": 0.9, "2": 1.0, "3": 1.1})))
     assert main(["--claims", str(good), "--seeds", "3", "--draws", "20", "--out", str(out)]) == 0
     assert "| CX | pass | 1 | 100% / 0% |" in out.read_text()
+
+
+@pytest.mark.parametrize("kind", ["normal", "t3", "skew", "strong-skew"])
+def test_every_noise_has_zero_mean_and_unit_variance(kind):
+    from analysis.claims.calibration import noise
+    x = noise(np.random.default_rng(1), 200_000, kind)
+    assert abs(x.mean()) < 0.02 and abs(x.var() - 1) < 0.08
