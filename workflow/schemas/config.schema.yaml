@@ -298,6 +298,15 @@ properties:
             minProperties: 1
             propertyNames: {pattern: "^([a-z][a-z0-9_]*/)?[a-z][a-z0-9]*$"}
             additionalProperties: {type: number}
+  sensitivity:
+    description: >-
+      the sensitivity alternatives of docs/sensitivity.md (config/profiles/sensitivity/*.yaml)
+      that apply here: those whose `profile` is `profile` (default: this profile's name, so a
+      renamed run of a profile, --config profile=NAME, can still plan its alternatives)
+    type: object
+    additionalProperties: false
+    properties:
+      profile: {type: string, pattern: "^[A-Za-z0-9_-]+$"}
   fragments:
     description: arguments of `crushbox fragments` for Fig. 6
     type: object
