@@ -24,10 +24,11 @@ departures:
     status: not yet judged
   - id: d_lim
     name: d_lim 3.2 mm
-    claims: [C3, C4]
+    claims: [C1, C2, C3, C4]
     why: >-
       nothing crushes twice (C4's "twice" parts are not evaluable); at the paper's 1 mm the
-      fragments' cascades would change the stresses on the originals C3 counts (not measured)
+      fragments crush again, which adds to the crush events of every generation that C1 and C2
+      count, and the cascades would change the stresses on the originals C3 counts (not measured)
     status: not yet judged
   - id: growth
     name: growth 4.5 ms
@@ -61,4 +62,12 @@ departures:
     why: >-
       the paper is silent; at 200 mm/s the ramp leaves the first 0.5 mm's crushes unchanged
       (−0.6 se, five seeds a side), so no claim's measure moves
+    status: not yet judged
+  - id: strength_reading
+    name: Weibull strengths (eq. 2 read with the text's spread)
+    claims: [C1, C2, C3, C4, C7, C14]
+    why: >-
+      not a departure but one of the paper's two readings: eq. 2 read literally gives every
+      5 mm sphere the strength q0·f(d) (crushing.deterministic), the text's "37 % not broken"
+      a Weibull spread (the default); the crushing claims read which particles crush
     status: not yet judged

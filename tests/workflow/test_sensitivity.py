@@ -132,7 +132,7 @@ def test_cells_are_the_claims_cells_on_the_default_seeds(default):
     cfg, plan, deps, alts = default
     groups, stresses = cfg["main"]["groups"], cfg["main"]["axial_stresses_kPa"]
     seeds = plan.group_seeds(1)
-    deferred = {"stiffness_x1": {"C1", "C2", "C5", "C7", "C8"}}
+    deferred = {"stiffness_x1": {"C1", "C2", "C5", "C7", "C8"}, "dlim_1mm": {"C1", "C2"}}
     for name, a in alts.items():
         for e in a.runs.values():
             cell_seeds = sorted(x["seed"] for x in a.runs.values()
