@@ -2,7 +2,7 @@
 # The two entry points of the README, on a fresh Debian 12 machine as root:
 #   bash scripts/run.sh main   install what is missing, build (Release), run the main job
 #   bash scripts/run.sh test   install what is missing, build (Release), run every test
-# and for the committed data (docs/reference_data.md): fromdata, refdata, audit.
+# and for the committed data (docs/reference_data.md): fromdata, refdata, missing, audit.
 # Re-running skips packages already installed and an up-to-date build.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")/.."
@@ -75,12 +75,44 @@ case "$what" in
     CRUSHBOX_BUILD="$BUILD" bash tests/workflow/test_slurm.sh
     ;;
   refdata)
-    # bash scripts/run.sh refdata [PROFILE]: the finished results/<PROFILE> (run `main` or the
-    # profile's workflow first) as committed reference data in data/reference/<PROFILE>/
-    # (docs/reference_data.md); no HDF5 file is copied.
+    # bash scripts/run.sh refdata [PROFILE] [--partial]: the finished results/<PROFILE> (run `main`
+    # or the profile's workflow first) as committed reference data in data/reference/<PROFILE>/
+    # (docs/reference_data.md); no HDF5 file is copied. --partial merges the plan's finished runs
+    # into the committed ones (a profile accumulated across sessions).
     profile="${2:-default}"
-    /usr/bin/python3 workflow/scripts/collect_reference.py --results "results/$profile" \
+    partial=()
+    if [ "$profile" = "--partial" ]; then profile="${3:-default}"; partial=(--partial); fi
+    if [ "${3:-}" = "--partial" ]; then partial=(--partial); fi
+    /usr/bin/python3 workflow/scripts/collect_reference.py "${partial[@]}" --results "results/$profile" \
       --out "data/reference/$profile" --build-dir "$BUILD"
+    ;;
+  missing)
+    # bash scripts/run.sh missing [PROFILE] [N]: run (at most N of) the runs of PROFILE's plan not
+    # yet committed under data/reference/<PROFILE>/runs/, then merge them into it (`refdata
+    # PROFILE --partial`), so that a profile too long for one session accumulates over several
+    # (docs/reference_data.md, "Accumulating a profile across sessions"). An engine build that
+    # is not the committed runs' engine is refused first (exit status 2).
+    profile="${2:-default}"
+    limit=()
+    if [ -n "${3:-}" ]; then limit=(--limit "$3"); fi
+    /usr/bin/python3 workflow/scripts/accumulate.py status --profile "$profile" --label before
+    targets_text="$(/usr/bin/python3 workflow/scripts/accumulate.py targets --profile "$profile" \
+      --build-dir "$BUILD" "${limit[@]}")"
+    profile_cfg=()
+    if [ "$profile" != paper ]; then profile_cfg=(--configfile "config/profiles/$profile.yaml"); fi
+    rc=0
+    if [ -n "$targets_text" ]; then
+      mapfile -t targets <<< "$targets_text"
+      echo "== workflow, profile $profile: ${#targets[@]} missing runs (their specimens come along)"
+      "${SNAKEMAKE[@]}" "${profile_cfg[@]}" -- "${targets[@]}" || rc=$?
+    else
+      echo "== nothing to run for profile $profile"
+    fi
+    # also after a failed run: whatever finished is collected (--keep-going)
+    /usr/bin/python3 workflow/scripts/collect_reference.py --partial --results "results/$profile" \
+      --out "data/reference/$profile" --build-dir "$BUILD" || rc=$?
+    /usr/bin/python3 workflow/scripts/accumulate.py status --profile "$profile" --label after
+    exit "$rc"
     ;;
   audit)
     # bash scripts/run.sh audit RUN [PROFILE]: prepare and shear one run from scratch with the
@@ -98,7 +130,7 @@ case "$what" in
       --cores "$(nproc)"
     ;;
   *)
-    echo "usage: bash scripts/run.sh main|test|fromdata [PROFILE]|refdata [PROFILE]|audit RUN [PROFILE]" >&2
+    echo "usage: bash scripts/run.sh main|test|fromdata [PROFILE]|refdata [PROFILE] [--partial]|missing [PROFILE] [N]|audit RUN [PROFILE]" >&2
     exit 2
     ;;
 esac

@@ -108,10 +108,11 @@ def _json(path: Path, what: str):
         raise Bad(f"{rel(path)}: not JSON ({e})") from None
 
 
-def reference_manifest(ref: Path, reference: Path, profile: str) -> dict:
+def reference_manifest(ref: Path, reference: Path, profile: str, need_claims: bool = True) -> dict:
     """The reference's manifest with every run's summary at its committed copy
     (runs/<run>/summary.json; an alias shares its run's, as collect_reference.py writes them);
-    Bad naming the file and the key when something is missing."""
+    Bad naming the file and the key when something is missing. need_claims=False: for the
+    collection that is about to write its claims (collect_reference.py --partial)."""
     path = ref / "manifest.json"
     if not path.is_file():
         have = sorted(p.name for p in reference.iterdir() if (p / "manifest.json").is_file()) \
@@ -137,7 +138,7 @@ def reference_manifest(ref: Path, reference: Path, profile: str) -> dict:
         if not isinstance(_json(summary, f"the summary of run {e['name']} of {rel(path)}"), dict):
             raise Bad(f"{rel(summary)}: not a run summary (a JSON object)")
         e["summary"] = rel(summary)
-    for name in ("claims.md", "claims.json"):   # what the regenerated claims are compared with
+    for name in ("claims.md", "claims.json") if need_claims else ():   # what the regenerated claims are compared with
         if not (ref / name).is_file():
             raise Bad(f"{rel(ref / name)}: missing (collect_reference.py copies it with the manifest)")
     man["regenerated_from"] = rel(ref)

@@ -3,6 +3,7 @@ the run's config digests, the commits, the machine and the build. Shared by
 collect_reference.py and audit_run.py; no Snakemake needed."""
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -67,6 +68,41 @@ def git_head() -> dict:
         return r.stdout.strip() if r.returncode == 0 else None
     status = git("status", "--porcelain", "--untracked-files=no", "--", "analysis", "workflow", "config", "figures")
     return {"commit": git("rev-parse", "HEAD") or "unknown", "dirty": bool(status)}
+
+
+@functools.lru_cache(maxsize=None)   # asked once per run of a collection, for a handful of commits
+def engine_tree(engine_commit: str | None) -> tuple[str | None, str | None]:
+    """(the git tree hash of engine/ at the commit an engine was built from, None) or (None, why
+    not). Runs from different commits with the same engine sources have the same tree, so an
+    accumulated profile can tell that they are one engine (docs/reference_data.md). A
+    `-dirty` stamp (engine sources differing from the commit) has no tree to name."""
+    if not engine_commit or engine_commit == "unknown":
+        return None, "the result names no engine commit"
+    if engine_commit.endswith("-dirty"):
+        return None, f"engine {engine_commit} was built from uncommitted engine sources"
+    r = subprocess.run(["git", "rev-parse", "--verify", "--quiet", f"{engine_commit}^{{commit}}"],
+                       cwd=REPO, capture_output=True, text=True)
+    if r.returncode != 0:
+        return None, f"engine commit {engine_commit} is not in this repository"
+    r = subprocess.run(["git", "rev-parse", "--verify", "--quiet", f"{r.stdout.strip()}:engine"],
+                       cwd=REPO, capture_output=True, text=True)
+    if r.returncode != 0:
+        return None, f"commit {engine_commit} has no engine/ folder"
+    return r.stdout.strip(), None
+
+
+def engine_identity(run: dict) -> dict:
+    """engine_commit and engine_tree of a record's `run` section; a record collected before
+    engine_tree was recorded gets it from its commit now."""
+    tree = run["engine_tree"] if "engine_tree" in run else engine_tree(run.get("engine_commit"))[0]
+    return {"engine_commit": run.get("engine_commit"), "engine_tree": tree}
+
+
+def same_engine(a: dict, b: dict) -> bool:
+    """Two engine identities are one engine: equal trees, or, where a tree is unknown, equal commits."""
+    if a["engine_tree"] is not None and b["engine_tree"] is not None:
+        return a["engine_tree"] == b["engine_tree"]
+    return a["engine_commit"] == b["engine_commit"]
 
 
 def machine() -> dict:
