@@ -81,8 +81,8 @@ def children_can_crush(original_diameters: np.ndarray, d_lim: float | None) -> b
 
 def damping_work_fraction(crushing_summary: dict) -> float | None:
     """Share of the walls' work in shear [-] that local damping took: −W_damping / W_walls from
-    a result's /crushing attributes (both J). None where the file predates the damping
-    bookkeeping or the walls did no work. Quasi-static shearing needs it small: the stress on
+    a result's /crushing attributes (both J). None where a version-1 file lacks the damping
+    bookkeeping (analysis/reader.py) or the walls did no work. Quasi-static shearing needs it small: the stress on
     the walls pays for damping as well as for friction and dilation."""
     w, d = crushing_summary.get("wall_work"), crushing_summary.get("damping_work")
     if w is None or d is None or not w:

@@ -154,7 +154,7 @@ def summarise(r: ShearResult, params: dict) -> dict:
     tau = np.asarray(s["shear_stress_nominal"], dtype=float)
     sigma = r.axial_stress
     stress = _peak_residual(u, tau, sigma, params)
-    lower = s.get("shear_stress_lower_box")
+    lower = s.get("shear_stress_lower_box")  # a version-1 file may lack it (analysis/reader.py)
     ev = r.crush_events
     # The first series row is written after the first step of shear.
     first_step = int(np.asarray(s["step"])[0]) if "step" in s else -1
@@ -183,11 +183,12 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "crush_damping": _f((r.config.get("shear") or {}).get("crush_damping",
                                                               (r.config.get("shear") or {}).get("local_damping"))),
         # The protocol the claims page states: stiffness scale (1 where the engine has no such
-        # key) and the children's growth duration, crushing.growth_ms (None in older results,
-        # whose configs gave a step count).
+        # key) and the children's growth duration, crushing.growth_ms (None where a version-1
+        # result's config gave a step count).
         "stiffness_scale": _f(scale),
         # the scale the specimen was prepared at, which a shear may soften (docs/shear.md,
-        # "Softening a prepared specimen"); the run's own in results that do not record it
+        # "Softening a prepared specimen"); the run's own where a version-1 file lacks it (the
+        # reader requires it from reader.COMPLETE_LAYOUT_VERSION on)
         "prepared_stiffness_scale": _f(r.attrs.get("prepared_stiffness_scale", scale)),
         "growth_duration_s": None if r.unbreakable or crushing.get("growth_ms") is None
         else _f(crushing["growth_ms"] * 1e-3),
@@ -197,7 +198,7 @@ def summarise(r: ShearResult, params: dict) -> dict:
         "consolidation": {k: v if isinstance(v, int) else _f(v) for k, v in r.consolidation.items()},
         "peak": stress["peak"], "residual": stress["residual"],
         # the same of the stress carried across the shear plane into the fixed lower half
-        # (docs/shear.md, "Damping while shearing"); None in results without the column
+        # (docs/shear.md, "Damping while shearing"); None where a version-1 file lacks the column
         "lower_box": None if lower is None else _peak_residual(u, np.asarray(lower, dtype=float), sigma, params),
         "height_change": metrics.height_change_stats(s["height_change"]),
         "crushing": {

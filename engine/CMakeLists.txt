@@ -10,7 +10,7 @@ add_library(crushbox_core
   src/crushbox/core/wall_contacts.cpp
   src/crushbox/core/integrator.cpp
   src/crushbox/core/simulation.cpp
-  src/crushbox/core/fragmentation.cpp
+  src/crushbox/core/fragment_replacement.cpp
   ${CRUSHBOX_SHEAR_SOURCES})
 target_include_directories(crushbox_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(crushbox_core PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

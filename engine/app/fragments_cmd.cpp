@@ -1,13 +1,14 @@
 // `crushbox fragments --diameter-mm D --seed S --parent-id ID -o FILE.json`: the fragment
-// pattern of docs/spec.md §2.3 from the engine's own code (physics/fragments.hpp), for Fig. 6:
-// the parent and its four children at birth and grown, in metres. Written atomically.
+// pattern of docs/spec.md §2.3 from the engine's own code (physics/fragment_geometry.hpp),
+// for Fig. 6: the parent and its four children at birth and grown, in metres. Written
+// atomically.
 #include <cstdio>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "crushbox/io/atomic_file.hpp"
-#include "crushbox/physics/fragments.hpp"
+#include "crushbox/physics/fragment_geometry.hpp"
 
 namespace crushbox::app {
 

@@ -1,5 +1,7 @@
 """analysis.summarise on a small synthetic result file written in the engine's layout
-(docs/shear.md "HDF5 layout"), with values chosen so every summary number is known."""
+(docs/shear.md "HDF5 layout"), with values chosen so every summary number is known. The file
+is a version-1 one, which may lack the items version 1 added along the way; test_reader.py
+completes it to the current version."""
 from __future__ import annotations
 
 import json
@@ -118,7 +120,7 @@ def test_summary_numbers(tmp_path):
     assert cr["first_event_displacement_m"] == pytest.approx(2e-3) and cr["first_step_events"] == 0
     assert s["stiffness_scale"] == 1.0 and s["inertial_number"]["median"] is not None
     assert s["coordination"] == {"initial": 4.0, "mean_after_ramp": 3.0}
-    # a result without the engine's prepared_stiffness_scale was prepared at its own scale
+    # a version-1 result without the engine's prepared_stiffness_scale was prepared at its own scale
     assert s["prepared_stiffness_scale"] == 1.0
     with h5py.File(res, "a") as f:
         f.attrs["prepared_stiffness_scale"] = 2.0

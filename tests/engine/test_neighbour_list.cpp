@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-#include "crushbox/physics/fragments.hpp"
+#include "crushbox/physics/fragment_geometry.hpp"
 #include "test_support.hpp"
 
 using namespace crushbox;

@@ -1,15 +1,18 @@
 // Hostile input and failing output, end to end through the built crushbox: a
-// full disk, an output path that is a directory, corrupt state files, a checkpoint of the
-// other command, a changed key on --resume, an instability before the first forced
-// rebuild. Every case must end with exit status 2 (bad input) or 1 (failed write or run),
+// full disk, an output path that is a directory, corrupt state files, state files of an
+// older or a newer format version, a checkpoint of the other command, a changed key on
+// --resume, an instability before the first forced rebuild. Every case must end with exit status 2 (bad input) or 1 (failed write or run),
 // a message naming the file and the key or dataset, no signal and no half-written output.
 #include <hdf5.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 
 #include "crushbox/io/hdf5.hpp"
+#include "crushbox/io/shear_config.hpp"
+#include "crushbox/io/shear_state.hpp"
 #include "shear_test_support.hpp"
 #include "tmpfs_support.hpp"
 
@@ -62,6 +65,10 @@ struct H5Edit {
   template <class T>
   void replace(const std::string& dset, const std::vector<T>& v, hid_t file_type, hid_t mem_type) {
     ASSERT_GE(H5Ldelete(f, dset.c_str(), H5P_DEFAULT), 0) << dset;
+    write(dset, v, file_type, mem_type);
+  }
+  template <class T>
+  void write(const std::string& dset, const std::vector<T>& v, hid_t file_type, hid_t mem_type) {
     const hsize_t n = v.size();
     const hid_t space = H5Screate_simple(1, &n, nullptr);
     const hid_t d = H5Dcreate2(f, dset.c_str(), file_type, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
@@ -80,6 +87,24 @@ struct H5Edit {
     const hid_t a =
         H5Acreate_by_name(f, obj.c_str(), name.c_str(), H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
     ASSERT_GE(a, 0) << obj << " " << name;
+    EXPECT_GE(H5Awrite(a, H5T_NATIVE_INT64, &value), 0);
+    H5Aclose(a);
+    H5Sclose(space);
+  }
+  void remove_attr(const std::string& obj, const std::string& name) {
+    EXPECT_GE(H5Adelete_by_name(f, obj.c_str(), name.c_str(), H5P_DEFAULT), 0) << obj << " " << name;
+  }
+  void remove(const std::string& path) { EXPECT_GE(H5Ldelete(f, path.c_str(), H5P_DEFAULT), 0) << path; }
+  void add_group(const std::string& path) {
+    const hid_t g = H5Gcreate2(f, path.c_str(), H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    EXPECT_GE(g, 0) << path;
+    H5Gclose(g);
+  }
+  void add_int(const std::string& obj, const std::string& name, std::int64_t value) {
+    const hid_t space = H5Screate(H5S_SCALAR);
+    const hid_t a =
+        H5Acreate_by_name(f, obj.c_str(), name.c_str(), H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT, H5P_DEFAULT);
+    EXPECT_GE(a, 0) << obj << " " << name;
     EXPECT_GE(H5Awrite(a, H5T_NATIVE_INT64, &value), 0);
     H5Aclose(a);
     H5Sclose(space);
@@ -251,6 +276,135 @@ TEST(CorruptState, EveryDatasetIsCheckedAndNamed) {
     EXPECT_TRUE(contains(log, c.expect)) << c.name << ": " << log;
     EXPECT_FALSE(fs::exists(out)) << c.name;
   }
+}
+
+// ------------------------------------------------------------------ format versions
+
+namespace {
+
+// The items version 1 added along the way (docs/shear.md, "Format versions") that a prepared
+// state holds: a version-1 file may lack any of them. The state is set to the shear stage so
+// that the stress history, which only a shear-stage state holds, is one of them.
+struct LaterItem {
+  std::string object, attr;  // attr empty: the object itself (a group or dataset)
+};
+const std::vector<LaterItem> kLaterItems = {
+    {"/state", "compression_end_height"}, {"/state", "wall_work"}, {"/state", "damping_work"},
+    {"/state", "shear_start_mass"}, {"/state", "shear_start_volume"}, {"/state", "growth_steps"},
+    {"/state/crush_table", ""}, {"/state/growing", ""}, {"/state/stress_history", ""},
+    {"/prepare_series/wall_work", ""}, {"/prepare_series/damping_work", ""},
+    {"/prepare_series/shear_stress_lower_box", ""},
+};
+
+// The fixture state at the shear stage, with a stress history the way a shear writes one, and
+// at `version`; without `drop` (all of kLaterItems if `drop_all`).
+std::string versioned_state(const Dir& d, const std::string& name, std::int64_t version, bool drop_all,
+                            const LaterItem* drop = nullptr) {
+  return edited_state(d, name, [&](H5Edit& e) {
+    e.set_int("/", "format_version", version);
+    e.set_int("/state", "stage", static_cast<std::int64_t>(shear::Stage::shear));
+    e.add_group("/state/stress_history");  // empty: a record begun at step 0
+    e.add_int("/state/stress_history", "first_step", 0);
+    e.write<std::int64_t>("/state/stress_history/id", {}, H5T_STD_I64LE, H5T_NATIVE_INT64);
+    e.write<double>("/state/stress_history/diameter", {}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
+    e.write<double>("/state/stress_history/q_max", {}, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE);
+    for (const LaterItem& it : kLaterItems) {
+      if (!drop_all && &it != drop) continue;
+      if (it.attr.empty()) e.remove(it.object);
+      else e.remove_attr(it.object, it.attr);
+    }
+  });
+}
+
+LoadedShearConfig smoke() { return load_shear_config(source("config/test/smoke.yaml")); }
+
+std::string state_error(const std::string& path) {
+  shear::Apparatus a(smoke().cfg);
+  try {
+    read_shear_state(path, a);
+  } catch (const StateError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+}  // namespace
+
+TEST(FormatVersion, AStateIsWrittenAtTheCurrentVersionAndReadBack) {
+  h5::File f = h5::File::open(fixture("state.h5"));
+  EXPECT_EQ(f.root().attr_int64("format_version"), kShearFormatVersion);
+  shear::Apparatus a(smoke().cfg);
+  read_shear_state(fixture("state.h5"), a);
+  EXPECT_EQ(a.stage, shear::Stage::consolidated);
+  EXPECT_EQ(a.compression_end_height, f.root().group("state").attr_double("compression_end_height"));
+  EXPECT_GT(a.compression_end_height, a.cfg.box_height) << "the smoke specimen jams above H";
+}
+
+// A version-1 file may lack what version 1 added along the way: read with what the engine of
+// before assumed. The same file at the current version is refused, naming the missing item.
+TEST(FormatVersion, AVersionOneStateWithoutTheLaterItemsIsRead) {
+  const Dir d("format_v1");
+  const std::string old = versioned_state(d, "v1.h5", 1, true);
+  shear::Apparatus a(smoke().cfg);
+  read_shear_state(old, a);
+  EXPECT_EQ(a.stage, shear::Stage::shear);
+  EXPECT_EQ(a.compression_end_height, a.cfg.box_height);
+  EXPECT_EQ(a.wall_work, 0.0);
+  EXPECT_EQ(a.shear_start_volume, 0.0);
+  EXPECT_EQ(a.fragmentation.params.growth_steps, shear::growth_steps_for(a.cfg.growth_time, a.sim.params.dt));
+  EXPECT_TRUE(a.fragmentation.events.empty());
+  ASSERT_TRUE(a.stress_history.active());
+  EXPECT_EQ(a.stress_history.first_step, a.sim.step_count()) << "the record starts at the checkpoint";
+  EXPECT_EQ(a.stress_history.id.size(), static_cast<std::size_t>(a.consolidation.particles));
+  ASSERT_FALSE(a.prepare_series.empty());
+  for (const auto& r : a.prepare_series) EXPECT_EQ(r.wall_work, 0.0);
+
+  // with every item, a version-1 file is read as the current version is
+  const std::string full = versioned_state(d, "v1_full.h5", 1, false);
+  shear::Apparatus b(smoke().cfg);
+  read_shear_state(full, b);
+  EXPECT_GT(b.compression_end_height, b.cfg.box_height);
+  EXPECT_EQ(b.stress_history.first_step, 0);
+
+  // each item alone: optional at version 1, required at the current version
+  for (const LaterItem& it : kLaterItems) {
+    const std::string name = it.object + (it.attr.empty() ? "" : "@" + it.attr);
+    std::string file = "without" + name + ".h5";
+    std::replace(file.begin(), file.end(), '/', '_');
+    EXPECT_EQ(state_error(versioned_state(d, "v1_" + file, 1, false, &it)), "") << name;
+    const std::string p = versioned_state(d, "v2_" + file, kShearFormatVersion, false, &it);
+    const std::string err = state_error(p);
+    EXPECT_EQ(err.rfind(p + ": ", 0), 0u) << name << ": " << err;
+    const std::string missing =
+        it.attr.empty() ? it.object + ": no such" : it.object + ": no attribute '" + it.attr + "'";
+    EXPECT_TRUE(contains(err, missing)) << name << ": " << err;
+  }
+}
+
+TEST(FormatVersion, ANewerOrNoVersionIsRefusedNamingTheFileAndTheAttribute) {
+  const Dir d("format_new");
+  const std::string newer = edited_state(d, "v_next.h5", [](H5Edit& e) {
+    e.set_int("/", "format_version", kShearFormatVersion + 1);
+  });
+  const std::string expect = newer + ": attribute 'format_version' = " + std::to_string(kShearFormatVersion + 1) +
+                             ": written by a newer engine";
+  EXPECT_TRUE(contains(state_error(newer), expect)) << state_error(newer);
+  EXPECT_THROW(read_state_config(newer), StateError);
+  EXPECT_THROW(read_state_stage(newer), StateError);
+  const std::string zero = edited_state(d, "v0.h5", [](H5Edit& e) { e.set_int("/", "format_version", 0); });
+  EXPECT_TRUE(contains(state_error(zero), zero + ": attribute 'format_version' = 0 is not a version"))
+      << state_error(zero);
+  const std::string none = edited_state(d, "none.h5", [](H5Edit& e) { e.remove_attr("/", "format_version"); });
+  EXPECT_TRUE(contains(state_error(none), none + ": no attribute 'format_version'")) << state_error(none);
+
+  // the command line: exit status 2, the message, nothing written
+  const std::string out = d / "result.h5";
+  EXPECT_EQ(run_crushbox("shear '" + source("config/test/smoke.yaml") + "' --state '" + newer + "' -o '" + out + "'",
+                         d / "log"),
+            2);
+  const std::string log = read_bytes(d / "log");
+  EXPECT_TRUE(contains(log, expect)) << log;
+  EXPECT_FALSE(fs::exists(out));
 }
 
 // ------------------------------------------------------------------ --resume (items 6, 9)

@@ -16,7 +16,7 @@
 
 #include "crushbox/io/hdf5.hpp"
 #include "crushbox/io/shear_config.hpp"
-#include "crushbox/physics/crushing.hpp"
+#include "crushbox/physics/crush_criterion.hpp"
 #include "shear_test_support.hpp"
 
 using namespace shear_test;

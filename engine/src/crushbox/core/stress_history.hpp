@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "crushbox/core/particles.hpp"
-#include "crushbox/physics/crushing.hpp"
+#include "crushbox/physics/crush_criterion.hpp"
 
 namespace crushbox {
 

@@ -297,7 +297,7 @@ const std::vector<Section>& sections() {
            in_co(0, 1, " (fraction of critical damping)"), S::decided,
            "contact dashpots (fraction of critical damping, normal and tangential) while shearing; 0 = none"}}});
     t.push_back(
-        {"crushing", "(docs/spec.md §2.2–2.3; shear stage only, `core/fragmentation.*`)",
+        {"crushing", "(docs/spec.md §2.2–2.3; shear stage only, `core/fragment_replacement.*`)",
          {{"unbreakable", CB_FIELD(unbreakable), kNone, def(1), {}, S::paper,
            "the unbreakable group; `false` switches crushing on (the workflow's group name sets it)"},
           {"q0_MPa", CB_FIELD(crushing.strength.q0), kMPa, def(5.5), gt(0), S::paper,

@@ -61,6 +61,12 @@ std::vector<T> column(const h5::Group& g, const std::string& name, std::size_t r
 std::vector<Vec3> vectors(const h5::Group& g, const std::string& name, std::size_t rows) {
   return unflat(checked<double>(g, name, rows, 3));
 }
+// Whether a file of `version` lacks an item that version 1 added along the way (`present`:
+// whether the file has it). Only a version-1 file may; the caller then takes what the engine
+// of before assumed. From kVersionCompleteLayout on the item is read like any other, so a
+// missing one is an error naming it.
+bool lacks_v1_item(std::int64_t version, bool present) { return version < kVersionCompleteLayout && !present; }
+
 // A row count stored as an attribute (series, crush table, snapshots).
 std::size_t count_attr(const h5::Group& g, const char* name) {
   const std::int64_t n = g.attr_int64(name);
@@ -70,7 +76,7 @@ std::size_t count_attr(const h5::Group& g, const char* name) {
 
 void write_header(h5::Group& root, const char* format, const json& config) {
   root.set_attr("format", format);
-  root.set_attr("format_version", std::int64_t{1});
+  root.set_attr("format_version", kShearFormatVersion);
   root.set_attr("crushbox_version", CRUSHBOX_VERSION);
   root.set_attr("crushbox_git_commit", git_commit());
   root.set_attr("units", "SI: m, kg, s, N, N*m, Pa (config: units in the key names)");
@@ -120,15 +126,15 @@ void write_series(h5::Group& parent, const std::string& name, const std::vector<
   g.write_rows("crush_events", cr, 4);
 }
 
-std::vector<SeriesRow> read_series(const h5::Group& parent, const std::string& name) {
+std::vector<SeriesRow> read_series(const h5::Group& parent, const std::string& name, std::int64_t version) {
   std::vector<SeriesRow> rows;
   const h5::Group g = parent.group(name);
   const std::size_t n = count_attr(g, "rows");
   if (n == 0) return rows;
   auto d = [&](const char* c) { return column<double>(g, c, n); };
   auto i = [&](const char* c) { return column<std::int64_t>(g, c, n); };
-  // columns added later: absent from older files
-  auto d_or_zero = [&](const char* c) { return g.has(c) ? d(c) : std::vector<double>(n, 0.0); };
+  // the energy columns and the lower-box stress: zero where a version-1 file lacks them
+  auto d_or_zero = [&](const char* c) { return lacks_v1_item(version, g.has(c)) ? std::vector<double>(n, 0.0) : d(c); };
   const auto step = i("step"), pc = i("particle_count"), plc = i("platen_contacts"), out = i("outside");
   const auto stage = column<std::int32_t>(g, "stage", n);
   const auto t = d("time"), u = d("shear_displacement"), tn = d("shear_stress_nominal"),
@@ -193,7 +199,7 @@ void write_snapshots(h5::Group& root, const std::vector<Snapshot>& snaps) {
   }
 }
 
-std::vector<Snapshot> read_snapshots(const h5::Group& root) {
+std::vector<Snapshot> read_snapshots(const h5::Group& root, std::int64_t version) {
   std::vector<Snapshot> out;
   const h5::Group sg = root.group("snapshots");
   const std::size_t n = count_attr(sg, "count");
@@ -223,7 +229,8 @@ std::vector<Snapshot> read_snapshots(const h5::Group& root) {
     s.x = vectors(pg, "x", np);
     s.r = column<double>(pg, "r", np);
     s.generation = column<std::int32_t>(pg, "generation", np);
-    s.parent = pg.has("parent") ? column<std::int64_t>(pg, "parent", np) : std::vector<ParticleId>(np, -1);
+    s.parent = lacks_v1_item(version, pg.has("parent")) ? std::vector<ParticleId>(np, -1)  // all originals then
+                                                        : column<std::int64_t>(pg, "parent", np);
     out.push_back(std::move(s));
   }
   return out;
@@ -257,9 +264,9 @@ void write_crush_events(h5::Group& parent, const std::string& name, const std::v
   col("growing", [](const CrushEvent& e) { return e.growing; });
 }
 
-std::vector<CrushEvent> read_crush_events(const h5::Group& parent, const std::string& name) {
+std::vector<CrushEvent> read_crush_events(const h5::Group& parent, const std::string& name, std::int64_t version) {
   std::vector<CrushEvent> ev;
-  if (!parent.has(name)) return ev;
+  if (lacks_v1_item(version, parent.has(name))) return ev;  // from an engine without crushing
   const h5::Group g = parent.group(name);
   const std::size_t n = count_attr(g, "rows");
   if (n == 0) return ev;
@@ -425,8 +432,22 @@ void write_shear_state(h5::Group& root, const Apparatus& a, const json& config,
 
 namespace {
 
-// Runs `read` on the open state file; any failure becomes a StateError that names the file
-// (the h5 layer's messages already start with it).
+// The file's layout version: 1 to kShearFormatVersion. A newer file may hold items this
+// engine would drop or misread, so it is refused rather than read in part.
+std::int64_t format_version_of(const std::string& path, const h5::Group& root) {
+  if (!root.has_attr("format_version")) throw StateError(path + ": no attribute 'format_version'");
+  const std::int64_t v = root.attr_int64("format_version");
+  const std::string reads = "this engine reads versions 1 to " + std::to_string(kShearFormatVersion);
+  if (v > kShearFormatVersion)
+    throw StateError(path + ": attribute 'format_version' = " + std::to_string(v) +
+                     ": written by a newer engine (" + reads + "); use that engine or a newer one");
+  if (v < 1) throw StateError(path + ": attribute 'format_version' = " + std::to_string(v) + " is not a version (" +
+                              reads + ")");
+  return v;
+}
+
+// Runs `read(root, version)` on the open state file; any failure becomes a StateError that
+// names the file (the h5 layer's messages already start with it).
 template <class Read>
 auto read_state_file(const std::string& path, Read read) {
   try {
@@ -434,7 +455,7 @@ auto read_state_file(const std::string& path, Read read) {
     const std::string fmt = f.root().has_attr("format") ? f.root().attr_string("format") : std::string("no format");
     if (fmt != "crushbox.shear_state")
       throw StateError(path + ": not a crushbox shear state file (format: " + fmt + ")");
-    return read(f.root());
+    return read(f.root(), format_version_of(path, f.root()));
   } catch (const StateError&) {
     throw;
   } catch (const std::bad_alloc&) {
@@ -463,7 +484,7 @@ Stage stage_of(const std::string& path, const h5::Group& st) {
   return static_cast<Stage>(k);
 }
 
-void read_state(const std::string& path, const h5::Group& root, Apparatus& a) {
+void read_state(const std::string& path, const h5::Group& root, std::int64_t version, Apparatus& a) {
   const h5::Group st = root.group("state");
   Simulation& sim = a.sim;
   auto bad = [&](const std::string& where, const std::string& what) { throw StateError(path + ": " + where + ": " + what); };
@@ -543,9 +564,10 @@ void read_state(const std::string& path, const h5::Group& root, Apparatus& a) {
   a.platen_contacts = st.attr_int64("platen_contacts");
   a.servo_integral_velocity = st.attr_double("servo_integral_velocity");
   a.shear_start_height = st.attr_double("shear_start_height");
-  // absent from states of engines that always ended compression at H
-  a.compression_end_height = st.has_attr("compression_end_height") ? st.attr_double("compression_end_height")
-                                                                    : a.cfg.box_height;
+  // a version-1 file may come from an engine that always ended compression at H
+  a.compression_end_height = lacks_v1_item(version, st.has_attr("compression_end_height"))
+                                 ? a.cfg.box_height
+                                 : st.attr_double("compression_end_height");
   a.shear_start_step = st.attr_int64("shear_start_step");
   a.servo.sum_dev = st.attr_double("servo_sum_dev");
   a.servo.sum_abs = st.attr_double("servo_sum_abs");
@@ -556,17 +578,23 @@ void read_state(const std::string& path, const h5::Group& root, Apparatus& a) {
   if (rs.fail()) bad("/state", "attribute 'rng_mt19937_64' is not a generator state");
   const auto cr = column<std::int64_t>(st, "crush_events", 4);
   for (int k = 0; k < 4; ++k) a.crush[k] = cr[k];
-  a.wall_work = st.has_attr("wall_work") ? st.attr_double("wall_work") : 0.0;
-  a.damping_work = st.has_attr("damping_work") ? st.attr_double("damping_work") : 0.0;
-  a.shear_start_mass = st.has_attr("shear_start_mass") ? st.attr_double("shear_start_mass") : 0.0;
-  a.shear_start_volume = st.has_attr("shear_start_volume") ? st.attr_double("shear_start_volume") : 0.0;
+  // zero where a version-1 file, from an engine without these balances, lacks them
+  auto balance = [&](const char* name) {
+    return lacks_v1_item(version, st.has_attr(name)) ? 0.0 : st.attr_double(name);
+  };
+  a.wall_work = balance("wall_work");
+  a.damping_work = balance("damping_work");
+  a.shear_start_mass = balance("shear_start_mass");
+  a.shear_start_volume = balance("shear_start_volume");
   a.fragmentation = Fragmentation{};
   a.fragmentation.params = a.cfg.crushing;
-  // The saved count (derived when the shear began) keeps a resume byte-identical.
-  a.fragmentation.params.growth_steps = st.has_attr("growth_steps") ? st.attr_int64("growth_steps")
-                                                                  : growth_steps_for(a.cfg.growth_time, sim.params.dt);
-  a.fragmentation.events = read_crush_events(st, "crush_table");
-  if (st.has("growing")) {
+  // The saved count (derived when the shear began) keeps a resume byte-identical; a
+  // version-1 file without it gets the count derived anew.
+  a.fragmentation.params.growth_steps = lacks_v1_item(version, st.has_attr("growth_steps"))
+                                            ? growth_steps_for(a.cfg.growth_time, sim.params.dt)
+                                            : st.attr_int64("growth_steps");
+  a.fragmentation.events = read_crush_events(st, "crush_table", version);
+  if (!lacks_v1_item(version, st.has("growing"))) {
     const h5::Group gg = st.group("growing");
     const auto gid = column<std::int64_t>(gg, "id", kAnyRows);
     const std::size_t ng = gid.size();
@@ -580,15 +608,17 @@ void read_state(const std::string& path, const h5::Group& root, Apparatus& a) {
   }
   if (a.stage == Stage::shear && !a.cfg.unbreakable) a.fragmentation.init(sim.particles);
   a.stress_history = StressHistory{};
-  if (st.has("stress_history")) {
+  // Recorded from the start of shear on, so only a state of the shear stage holds one.
+  if (a.stage == Stage::shear && lacks_v1_item(version, st.has("stress_history"))) {
+    // a version-1 checkpoint of an engine without stress histories: the record starts here,
+    // and its first_step says so
+    a.stress_history.begin(P, sim.step_count());
+  } else if (a.stage == Stage::shear || st.has("stress_history")) {
     const h5::Group hg = st.group("stress_history");
     auto ids = column<std::int64_t>(hg, "id", kAnyRows);
     const std::size_t nr = ids.size();
     a.stress_history.restore(std::move(ids), column<double>(hg, "diameter", nr), column<double>(hg, "q_max", nr),
                              hg.attr_int64("first_step"));
-  } else if (a.stage == Stage::shear) {
-    // a checkpoint of an engine without stress histories: the record starts here, and says so
-    a.stress_history.begin(P, sim.step_count());
   }
 
   const h5::Group cg = root.group("consolidation");
@@ -604,24 +634,25 @@ void read_state(const std::string& path, const h5::Group& root, Apparatus& a) {
     a.gradation.target_passing = column<double>(g, "target_passing", a.gradation.size.size());
     a.gradation.generated_passing = column<double>(g, "generated_passing", a.gradation.size.size());
   }
-  a.prepare_series = read_series(root, "prepare_series");
-  a.shear_series = read_series(root, "series");
-  a.snapshots = read_snapshots(root);
+  a.prepare_series = read_series(root, "prepare_series", version);
+  a.shear_series = read_series(root, "series", version);
+  a.snapshots = read_snapshots(root, version);
 }
 
 }  // namespace
 
 json read_state_config(const std::string& path) {
-  return read_state_file(path, [&](const h5::Group& root) { return config_of(path, root); });
+  return read_state_file(path, [&](const h5::Group& root, std::int64_t) { return config_of(path, root); });
 }
 
 Stage read_state_stage(const std::string& path) {
-  return read_state_file(path, [&](const h5::Group& root) { return stage_of(path, root.group("state")); });
+  return read_state_file(path,
+                         [&](const h5::Group& root, std::int64_t) { return stage_of(path, root.group("state")); });
 }
 
 void read_shear_state(const std::string& path, Apparatus& a) {
-  read_state_file(path, [&](const h5::Group& root) {
-    read_state(path, root, a);
+  read_state_file(path, [&](const h5::Group& root, std::int64_t version) {
+    read_state(path, root, version, a);
     return 0;
   });
 }

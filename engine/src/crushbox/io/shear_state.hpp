@@ -4,6 +4,7 @@
 // order with every field, contact history by id, walls with their last loads, servo and
 // stage, the generator state, and the series and snapshots so far.
 #pragma once
+#include <cstdint>
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -15,6 +16,16 @@ namespace crushbox {
 namespace h5 {
 class Group;
 }
+
+// The layout version of state and result files, their root attribute format_version (the
+// versions and what each holds: docs/shear.md, "Format versions"). Version 1 is every file
+// written before the version was kept: items were added to that layout one at a time without
+// a bump, so a version-1 file may lack any of them and is read with what the engine of before
+// assumed in their place. Version 2 has the same layout with every item written, and a
+// reader requires them all. A file of a version above kShearFormatVersion is refused.
+inline constexpr std::int64_t kShearFormatVersion = 2;
+// The first version that holds every item version 1 added along the way.
+inline constexpr std::int64_t kVersionCompleteLayout = 2;
 
 struct ShearProvenance {
   bool enabled = true;
@@ -42,7 +53,8 @@ nlohmann::ordered_json read_state_config(const std::string& path);
 shear::Stage read_state_stage(const std::string& path);
 // Restores a state file into `a` (constructed from the file's config): after this the
 // next step is the one the saved run would have taken. Every dataset's type and shape is
-// checked against the particle, wall, contact and row counts; throws StateError.
+// checked against the particle, wall, contact and row counts; throws StateError. All three
+// readers check format_version first (1 to kShearFormatVersion, else StateError).
 void read_shear_state(const std::string& path, shear::Apparatus& a);
 
 // The result of `crushbox shear`.

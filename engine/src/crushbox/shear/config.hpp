@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "crushbox/core/fragmentation.hpp"
+#include "crushbox/core/fragment_replacement.hpp"
 #include "crushbox/physics/contact_law.hpp"
 
 namespace crushbox::shear {

@@ -1,4 +1,4 @@
-// Crushing in a running simulation (core/fragmentation.*): a sphere crushed between two
+// Crushing in a running simulation (core/fragment_replacement.*): a sphere crushed between two
 // platens at the force its drawn strength predicts, conservation through the crush,
 // ids, ordering of simultaneous crushes, growing children protected, history dropped.
 #include <gtest/gtest.h>
@@ -6,7 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "crushbox/core/fragmentation.hpp"
+#include "crushbox/core/fragment_replacement.hpp"
 #include "test_support.hpp"
 
 using namespace crushbox;
@@ -41,7 +41,7 @@ double q_two_forces(double F, double R, double a) { return std::sqrt(2.0) / 3.0 
 
 }  // namespace
 
-TEST(Fragmentation, TwoForceFormulaMatchesThePaperForm) {
+TEST(FragmentReplacement, TwoForceFormulaMatchesThePaperForm) {
   const double F = 100.0, d = 2 * kR;
   EXPECT_NEAR(q_two_forces(F, kR, kR), 2.0 * std::sqrt(2.0) / kPi * F / (d * d), 1e-9);
 }
@@ -50,7 +50,7 @@ TEST(Fragmentation, TwoForceFormulaMatchesThePaperForm) {
 // after the one whose stress first reaches its drawn strength; the platen force then is
 // the criterion's force to within the force increment of one step. The children then come
 // to rest inside the gap, and mass, momentum and (once grown) volume are conserved.
-TEST(Fragmentation, SphereBetweenPlatensCrushesAtThePredictedForce) {
+TEST(FragmentReplacement, SphereBetweenPlatensCrushesAtThePredictedForce) {
   one_thread();
   Simulation sim;
   sim.params = params();
@@ -174,7 +174,7 @@ TEST(Fragmentation, SphereBetweenPlatensCrushesAtThePredictedForce) {
 // Several parents in one step: replaced in increasing id order whatever the storage
 // order, children numbered in that order; growing children and d ≤ d_lim are not crushed;
 // the parent's contact history is gone after the rebuild.
-TEST(Fragmentation, SimultaneousCrushesAreOrderedByIdAndChildrenProtected) {
+TEST(FragmentReplacement, SimultaneousCrushesAreOrderedByIdAndChildrenProtected) {
   one_thread();
   Simulation sim;
   sim.params = params();
@@ -238,7 +238,7 @@ TEST(Fragmentation, SimultaneousCrushesAreOrderedByIdAndChildrenProtected) {
 }
 
 // Without inertial-mass scaling the children carry their physical mass.
-TEST(Fragmentation, InertialMassScalingSwitch) {
+TEST(FragmentReplacement, InertialMassScalingSwitch) {
   one_thread();
   for (bool scaling : {true, false}) {
     Simulation sim;

@@ -1,4 +1,4 @@
-#include "crushbox/core/fragmentation.hpp"
+#include "crushbox/core/fragment_replacement.hpp"
 
 #include <algorithm>
 #include <cmath>

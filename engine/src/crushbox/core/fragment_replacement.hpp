@@ -1,8 +1,9 @@
-// Particle crushing in a running simulation (docs/spec.md §2.2–2.3): the crush check on each
-// particle's average stress, the replacement of a crushed parent by its four Apollonian
-// children, the radius growth of the children and the energy bookkeeping of every crush.
-// The formulas live in physics/crushing.hpp and physics/fragments.hpp; this file applies
-// them to a Simulation. No I/O (io/shear_state.cpp saves and restores the state below).
+// Fragment replacement in a running simulation (docs/spec.md §2.2–2.3), class Fragmentation:
+// the crush check on each particle's average stress, the replacement of a crushed parent by
+// its four Apollonian children, the radius growth of the children and the energy bookkeeping
+// of every crush. The formulas live in physics/crush_criterion.hpp (when a particle crushes)
+// and physics/fragment_geometry.hpp (what it becomes); this file applies them to a
+// Simulation. No I/O (io/shear_state.cpp saves and restores the state below).
 //
 // Order inside crush_and_grow(), called once before each step:
 //   1. crush check (every check_every steps) on the stress of the last step, for every
@@ -10,8 +11,8 @@
 //      replaced in increasing id order, each by its children in tetrahedron-vertex order,
 //      so child ids do not depend on thread count or storage order.
 //   2. growth of the children born earlier: radius r(j) of the smoothstep ramp after j
-//      growth steps (physics/fragments.hpp). A child advances one growth step per step
-//      only while its mean stress −tr σ/3 is at most growth_stress_limit: in a jammed
+//      growth steps (physics/fragment_geometry.hpp). A child advances one growth step per
+//      step only while its mean stress −tr σ/3 is at most growth_stress_limit: in a jammed
 //      packing the siblings' growth must push the neighbours aside, and a ramp that runs
 //      ahead of that rearrangement builds overlaps (forces ~ kn·δ) until the packing
 //      explodes. Paused, the child waits for the packing to relax or the shear to open
@@ -24,8 +25,8 @@
 #include <vector>
 
 #include "crushbox/core/simulation.hpp"
-#include "crushbox/physics/crushing.hpp"
-#include "crushbox/physics/fragments.hpp"
+#include "crushbox/physics/crush_criterion.hpp"
+#include "crushbox/physics/fragment_geometry.hpp"
 
 namespace crushbox {
 

@@ -1,5 +1,6 @@
-// The crushing criterion (docs/spec.md §2.2, physics/crushing.hpp): octahedral shear stress of the
-// particle average stress, Weibull strengths with the size effect, counter-based draws.
+// The crush criterion (docs/spec.md §2.2, physics/crush_criterion.hpp): octahedral shear
+// stress of the particle average stress, Weibull strengths with the size effect,
+// counter-based draws.
 // Each test states its expectation and tolerance; measured errors are printed as
 // "[measured]" lines for the verification record.
 #include <gtest/gtest.h>
@@ -10,8 +11,8 @@
 #include <random>
 #include <vector>
 
-#include "crushbox/physics/crushing.hpp"
-#include "crushbox/physics/fragments.hpp"
+#include "crushbox/physics/crush_criterion.hpp"
+#include "crushbox/physics/fragment_geometry.hpp"
 #include "stats_support.hpp"
 
 using namespace crushbox;

@@ -1,7 +1,8 @@
-// Fragment replacement of docs/spec.md §2.3 [paper, Fig. 6]: a crushed parent becomes four equal,
-// mutually tangent spheres inscribed in it (the first Apollonian generation), at a random
+// The fragment geometry of docs/spec.md §2.3 [paper, Fig. 6]: a crushed parent becomes four
+// equal, mutually tangent spheres inscribed in it (the first Apollonian generation), at a random
 // orientation; their radii are then ramped up to R/4^(1/3) so that the total volume is
-// the parent's ("linear expansion"). Plain functions of plain values: no particle system.
+// the parent's ("linear expansion"). Plain functions of plain values: no particle system
+// (core/fragment_replacement.* applies them in a run).
 //
 // Geometry (parent radius R): the four centres are the vertices of a regular tetrahedron
 // of circumradius a = (3 − √6)·R about the parent centre, child radius ρ = (√6 − 2)·R.
@@ -13,7 +14,7 @@
 #include <array>
 #include <cmath>
 
-#include "crushbox/physics/crushing.hpp"
+#include "crushbox/physics/crush_criterion.hpp"
 #include "crushbox/types.hpp"
 
 namespace crushbox {
@@ -74,7 +75,7 @@ inline Mat3 fragment_rotation(std::uint64_t seed, std::int64_t parent_id) {
 // The four children of `parent`, born at radius (√6 − 2)·R, their centres at
 // c + rotation·(a·e_k). Each has mass m/4 (exact: a power-of-two scaling, and four equal
 // such terms add back to m exactly in any order), the parent's spin ω and the parent's
-// rigid-body velocity at its centre, v + ω × (x_k − c). Consequences (see test_fragments):
+// rigid-body velocity at its centre, v + ω × (x_k − c). Consequences (test_fragment_geometry):
 //  - linear momentum is conserved: Σ (m/4)(v + ω × r_k) = m v + (m/4) ω × Σ r_k, Σ r_k = 0;
 //  - angular momentum about c is not: orbital Σ (m/4) r_k × (ω × r_k) = (2/3)·m·a²·ω plus
 //    spins 4·(2/5)(m/4)ρ²·ω, against the parent's (2/5)·m·R²·ω, a ratio

@@ -1,6 +1,6 @@
-// Fragment replacement (docs/spec.md §2.3, physics/fragments.hpp): Apollonian geometry, what the
-// replacement conserves and what it does not, the random orientation, the growth ramp and
-// the sizes by generation. Tolerances are stated per test; "[measured]" lines print the
+// The fragment geometry (docs/spec.md §2.3, physics/fragment_geometry.hpp): Apollonian
+// children, what the replacement conserves and what it does not, the random orientation,
+// the growth ramp and the sizes by generation. Tolerances are stated per test; "[measured]" lines print the
 // measured errors for the verification record.
 #include <gtest/gtest.h>
 
@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "crushbox/physics/fragments.hpp"
+#include "crushbox/physics/fragment_geometry.hpp"
 #include "stats_support.hpp"
 
 using namespace crushbox;
@@ -53,7 +53,7 @@ Mat3 random_rotation(std::mt19937_64& g) {
 
 // Children are tangent to each other (centre distance = 2ρ) and inscribed in the parent
 // (|x_k − c| + ρ = R), 200 random parents and orientations. Tolerance 1e-12·R.
-TEST(Fragments, TangentToEachOtherAndToTheParent) {
+TEST(FragmentGeometry, TangentToEachOtherAndToTheParent) {
   std::mt19937_64 g(11);
   double worst_pair = 0.0, worst_parent = 0.0;
   for (int trial = 0; trial < 200; ++trial) {
@@ -81,7 +81,7 @@ TEST(Fragments, TangentToEachOtherAndToTheParent) {
 // add back to m exactly whether summed left to right ((2x + x) + x: the tie cases of 3x
 // need an even significand, for which 4x is the even neighbour) or pairwise. Checked with
 // == on the children's masses and on 100,000 random masses spanning 1e-9..1e-3 kg.
-TEST(Fragments, MassConservedExactly) {
+TEST(FragmentGeometry, MassConservedExactly) {
   std::mt19937_64 g(12);
   for (int trial = 0; trial < 100; ++trial) {
     const SphereState p = random_parent(g);
@@ -102,7 +102,7 @@ TEST(Fragments, MassConservedExactly) {
 
 // After growth each child has radius R/4^(1/3) and the four volumes add up to the
 // parent's: 1e-12 relative. Same for the generation diameters' volumes.
-TEST(Fragments, VolumeConservedAfterGrowth) {
+TEST(FragmentGeometry, VolumeConservedAfterGrowth) {
   double worst = 0.0;
   for (double R : {2.5e-3, 1.575e-3, 0.99e-3, 0.625e-3, 1.234567e-3}) {
     const double rf = fragment_final_radius(R);
@@ -117,7 +117,7 @@ TEST(Fragments, VolumeConservedAfterGrowth) {
 // Linear momentum: Σ (m/4)(v + ω × r_k) = m v because Σ r_k = 0 (the centres' mean is
 // the parent centre). Tolerance 1e-12 relative to m·(|v| + |ω| R); the centres' mean
 // equals c to 1e-15·R.
-TEST(Fragments, LinearMomentumConserved) {
+TEST(FragmentGeometry, LinearMomentumConserved) {
   std::mt19937_64 g(13);
   double worst = 0.0, worst_mean = 0.0;
   for (int trial = 0; trial < 200; ++trial) {
@@ -146,7 +146,7 @@ TEST(Fragments, LinearMomentumConserved) {
 // kept). The test asserts these closed forms (1e-12 relative), so that any change to the
 // rule shows; the part c × m v of the angular momentum about the origin is kept (1e-12).
 // The integrator's energy budget must book the loss (see the header for the √6·ω option).
-TEST(Fragments, AngularMomentumAndEnergyClosedForm) {
+TEST(FragmentGeometry, AngularMomentumAndEnergyClosedForm) {
   std::mt19937_64 g(14);
   const double ratio = children_angular_momentum_ratio();
   double worst_L = 0.0, worst_E = 0.0, worst_O = 0.0;
@@ -190,7 +190,7 @@ TEST(Fragments, AngularMomentumAndEnergyClosedForm) {
 // streams (fragment_rotation, one parent id each), the z component of a rotated axis is
 // uniform on [−1, 1] (KS, α = 0.001) and the rotation angle θ has the Haar CDF
 // (θ − sin θ)/π (KS, α = 0.001). Every matrix is orthonormal with det +1 to 1e-14.
-TEST(Fragments, RandomOrientationIsUniform) {
+TEST(FragmentGeometry, RandomOrientationIsUniform) {
   const std::size_t n = 10000;
   std::vector<double> z(n), zx(n), angle(n);
   double worst_orth = 0.0;
@@ -222,7 +222,7 @@ TEST(Fragments, RandomOrientationIsUniform) {
 // matched at the printed precision (±0.005 mm). generation_diameter gives exactly 1.25 mm
 // at g = 3; the repeated product of three fragment_final_radius agrees with it to 1e-15
 // relative (it lands 1 ulp above 1.25 mm: reported, see should_crush at d_lim = 1.25 mm).
-TEST(Fragments, SizesByGeneration) {
+TEST(FragmentGeometry, SizesByGeneration) {
   const double listed_mm[] = {5.0, 3.15, 1.98, 1.25, 0.79};
   double r_chain = 2.5e-3;  // [m]
   for (int gen = 0; gen < 5; ++gen) {
@@ -241,7 +241,7 @@ TEST(Fragments, SizesByGeneration) {
 // zero rate at both ends (the first step moves 3/n² − 2/n³ of the way, to 1e-14 absolute:
 // the difference r(1) − r0 cancels ~ulp(r0)/(r1 − r0) ≈ 5e-16) and the midpoint at half
 // way; linear for comparison.
-TEST(Fragments, GrowthSchedule) {
+TEST(FragmentGeometry, GrowthSchedule) {
   const double R = 2.5e-3;
   const double r0 = child_radius_ratio() * R, r1 = fragment_final_radius(R);
   const long n = 1000;

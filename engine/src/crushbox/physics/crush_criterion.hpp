@@ -1,5 +1,6 @@
-// The crushing criterion of docs/spec.md §2.2: octahedral shear stress of a particle's average
-// stress tensor, Weibull-distributed strength with a size effect, and the crush decision.
+// The crush criterion of docs/spec.md §2.2: octahedral shear stress of a particle's average
+// stress tensor, Weibull-distributed strength with a size effect, the crush decision, and the
+// counter-based random numbers of the crushing model (strengths, fragment orientations).
 // Plain functions of plain values: no particle system, no I/O, no generator state.
 //
 // Units: stress and strength [Pa], diameters [m].
