@@ -26,7 +26,8 @@ from runs import Plan
 REPO = Path(__file__).resolve().parents[2]
 REF = REPO / "data" / "reference" / "smoke"
 SCRIPTS = REPO / "workflow" / "scripts"
-ENGINE = "91c96b6d1010"   # the engine commit of data/reference/smoke's runs
+# the engine commit of data/reference/smoke's runs, read from the reference itself
+ENGINE = json.loads((REF / "runs" / "unbreakable_s150" / "digest.json").read_text())["run"]["engine_commit"]
 DROPPED = ["q3.00_s150", "unbreakable_s300", "validation_s100"]
 
 
@@ -191,11 +192,12 @@ def test_one_engine_rules():
 
 
 def test_another_commit_with_the_same_engine_sources_merges(tmp_path, plan):
-    """3487b73's engine/ is 91c96b6's (docs/workflow.md): its runs are the same engine's."""
-    other = "3487b73"
-    tree = refdata.engine_tree(other)[0]
-    if tree is None or tree != refdata.engine_tree(ENGINE)[0]:
-        pytest.skip(f"{other} and {ENGINE} are not both in this clone with one engine/ tree")
+    """A later commit that left engine/ alone is the same engine: its runs merge."""
+    tree = refdata.engine_tree(ENGINE)[0]
+    log = subprocess.run(["git", "log", "--format=%h", "-n", "200"], cwd=REPO, capture_output=True, text=True).stdout
+    other = next((c for c in log.split() if not ENGINE.startswith(c) and refdata.engine_tree(c)[0] == tree), None)
+    if tree is None or other is None:
+        pytest.skip(f"no other commit with {ENGINE}'s engine/ tree in this clone")
     out = reference_copy(tmp_path, DROPPED[:1], top=False)
     res = results(tmp_path, plan, DROPPED[:1], engine=other)
     assert collect(res, out) == 0
