@@ -58,7 +58,7 @@ def check(runs: list[RunData], cfg: dict) -> dict:
         v = evaluate(claim, E, cfg)
         parts = [{"name": p.name, "verdict": p.verdict, "ungated": p.ungated, "detail": p.detail, "power": p.power,
                   "comparisons": [{k: getattr(c, k) for k in ("label", "quantity", "values", "mean", "se", "t", "dof",
-                                                              "method", "p_pass", "p_fail", "fail_level", "censored",
+                                                              "method", "p_pass", "p_fail", "fail_level", "censored", "sides",
                                                               "margin", "band", "unit", "verdict", "ungated", "sd_source",
                                                               "runs", "gated", "only_fails")}
                                   for c in p.comparisons]} for p in v.parts]

@@ -70,6 +70,8 @@ class Comparison:
     p_fail: float = 1.0
     fail_level: float | None = None     # Holm's level at this comparison's rank in its claim
     sd_source: str = "none"
+    # per seed, the side of the margin it is known to lie on (_side): what the sign test counts
+    sides: dict[int, int] = field(default_factory=dict)
 
     @property
     def n(self) -> int:
@@ -185,8 +187,9 @@ def measure(c: Comparison, cfg: dict) -> None:
     # identical seeds: exactly that value, not the rounding of their mean
     c.mean = float(x[0]) if np.ptp(x) == 0 else float(x.mean())
     cz = {s: c.censored[s] for s in c.values if s in c.censored}
+    c.sides = {s: _side(c, v, cz.get(s)) for s, v in c.values.items()}
     if cz:
-        sides = [_side(c, v, cz.get(s)) for s, v in c.values.items()]
+        sides = list(c.sides.values())
         k_pass = sum(1 for s in sides if s == 1)
         c.method, c.sd_source = "sign test", f"sign test, {len(cz)} of {n} seeds censored"
         c.p_pass = _binom_tail(k_pass, n) if k_pass else 1.0

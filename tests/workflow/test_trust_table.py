@@ -18,11 +18,13 @@ def rows(text: str) -> list[list[str]]:
 
 
 def comparison(mean, se, verdict, *, margin=0.0, band=None, method="t-test", p_pass=1.0, p_fail=1.0,
-               only_fails=False, values=None, censored=None, fail_level=None, gated=None, sd_source="seed scatter"):
+               only_fails=False, values=None, censored=None, fail_level=None, gated=None, sd_source="seed scatter",
+               sides=None):
     return {"label": "x", "quantity": "q", "mean": mean, "se": se, "margin": margin, "band": band,
             "method": method, "p_pass": p_pass, "p_fail": p_fail, "only_fails": only_fails,
             "values": values or {"1": mean, "2": mean, "3": mean}, "censored": censored or {},
-            "fail_level": fail_level, "gated": gated or {}, "verdict": verdict, "sd_source": sd_source}
+            "fail_level": fail_level, "gated": gated or {}, "verdict": verdict, "sd_source": sd_source,
+            "sides": sides or {}}
 
 
 def claim(cid, verdict, *comps, ungated=None):
@@ -43,7 +45,8 @@ def handmade() -> dict:
         claim("C3", "pass", comparison(0.2, 0.02, "pass", margin=0.01, band=[0.1, 0.3], p_pass=0.001)),
         # a sign test: seeds 1 (censored at most −1) and 2 below −margin, seed 3 above
         claim("C4", "fail", comparison(-0.8, None, "fail", method="sign test", p_fail=0.01,
-                                       values={"1": -1.0, "2": -2.0, "3": 0.5}, censored={"1": -1})),
+                                       values={"1": -1.0, "2": -2.0, "3": 0.5}, censored={"1": -1},
+                                       sides={"1": -1, "2": -1, "3": 1})),
         claim("C5", "pass", comparison(0.2, 0.0, "pass", method="exact", p_pass=0.0)),
         # inconclusive: the second is closer to deciding (p_fail/level 0.8 < p_pass/α 4): (−0.25 + 0.05)/0.1
         claim("C6", "inconclusive", comparison(0.2, 0.1, "inconclusive", p_pass=0.1, p_fail=0.9, fail_level=0.0125),

@@ -84,27 +84,6 @@ class BadInput(Exception):
 
 # ---------------------------------------------------------------- the margin
 
-def _side(c: dict, x: float, cz) -> int:
-    """As analysis/claims/verdict.py `_side`: +1 this seed lies on the pass side of the margin,
-    -1 on the fail side (-2 above a band), 0 unknown (a censored value pointing across)."""
-    m = c.get("margin") or 0.0
-    band = c.get("band")
-    if band is not None:
-        lo, hi = band
-        if cz is None and lo + m < x < hi - m:
-            return 1
-        if x < lo - m and cz in (None, -1):
-            return -1
-        if x > hi + m and cz in (None, 1):
-            return -2
-        return 0
-    if x > m and cz in (None, 1):
-        return 1
-    if x < -m and cz in (None, -1):
-        return -1
-    return 0
-
-
 def z_pass(c: dict) -> float:
     m, mean, se, band = c.get("margin") or 0.0, c["mean"], c["se"], c.get("band")
     d = min(mean - band[0] - m, band[1] - m - mean) if band is not None else mean - m
@@ -118,9 +97,10 @@ def z_fail(c: dict) -> float:
 
 
 def sign_count(c: dict, side: str) -> str:
-    values = c.get("values") or {}
-    cz = {str(k): v for k, v in (c.get("censored") or {}).items()}
-    sides = [_side(c, float(x), cz.get(str(s))) for s, x in values.items()]
+    """The seeds the checker counted on `side` (claims.json `sides`, verdict.py `_side`)."""
+    sides = list((c.get("sides") or {}).values())
+    if not sides:
+        return "sign test"
     k = sum(1 for s in sides if (s == 1 if side == "pass" else s < 0))
     return f"{k}/{len(sides)} seeds (sign test)"
 
