@@ -71,8 +71,10 @@ def run_record(entry: dict, results: Path, base: Path, meta: dict) -> dict:
            **prov, "engine_tree": tree,
            "analysis_commit": meta["analysis"]["commit"], "analysis_dirty": meta["analysis"]["dirty"],
            "machine": meta["machine"]["model_name"], "cpu": meta["machine"], "build": meta["build"]}
-    if meta["build"] is not None and meta["build"]["engine_commit"] != prov["engine_commit"]:
-        # the build folder was rebuilt since this run: its flags may not be the ones that ran it
+    if meta["build"] is not None and meta["build"]["engine_commit"] != prov["engine_commit"] \
+            and (tree is None or refdata.engine_tree(meta["build"]["engine_commit"])[0] != tree):
+        # the build folder was rebuilt from other engine sources since this run: its flags may
+        # not be the ones that ran it (a rebuild of the same engine/ tree keeps its configuration)
         run["build"] = None
         meta.setdefault("build_mismatch", []).append(entry["name"])
     out = {k: rec[k] for k in ("format", "format_version", "digest")}
