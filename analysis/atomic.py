@@ -27,6 +27,15 @@ def write_text_atomic(path: str | Path, text: str, encoding: str = "utf-8", erro
     write_atomic(path, lambda p: p.write_text(text, encoding=encoding, errors=errors))
 
 
+def write_text_or_stdout(path: str | Path | None, text: str) -> None:
+    """A command's output: atomically to `path`, or to standard output when none is given."""
+    if path:
+        write_text_atomic(path, text)
+    else:
+        import sys
+        sys.stdout.write(text)
+
+
 def write_json_atomic(obj, path: str | Path) -> None:
     """obj as indented JSON (NaN/inf refused: JSON has neither) plus a final newline."""
     write_text_atomic(path, json.dumps(obj, indent=1, allow_nan=False) + "\n")

@@ -55,17 +55,17 @@ ensemble:
   # value by design. A comparison passes at one-sided `alpha` (a claim passes only if all of
   # its statements do: intersection-union, false-pass rate <= alpha); failures are Holm's
   # step-down over every comparison of the claim (family-wise false-fail rate <= alpha).
-  # No scatter is pooled between comparisons: with 2-3 seeds a cell, no test can show two
-  # cells' variances equal (docs/claims.md), and pooling a wide cell with narrow ones made
-  # its false-pass rate 8 % instead of 2.5 %.
+  # No scatter is pooled between comparisons: with 2-3 seeds a cell no test can show two
+  # cells' variances equal, and a wide cell pooled with narrow ones passes falsely too often
+  # (docs/claims.md, "No pooling").
   alpha: 0.025
   # Scatter to use when a comparison has a single seed, per statistic (same keys as the
   # comparisons' `quantity`, units of the statistic). Left empty on purpose: a guessed
   # scatter would turn single realizations back into verdicts. A single seed is inconclusive.
   fallback_sd: {}
-  # The most seeds a profile could shear for one cell (the default profile's three seeds
-  # take about 2 h on 2 cores, so ten take about 7 h): an inconclusive part that would need
-  # more, at its observed effect and scatter, is reported as not affordable.
+  # The most seeds a profile could shear for one cell (the main job's cost per seed:
+  # docs/claims.md, "How a claim is decided"): an inconclusive part that would need more,
+  # at its observed effect and scatter, is reported as not affordable.
   affordable_seeds: 10
 
 tolerances:

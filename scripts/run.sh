@@ -13,16 +13,7 @@ PACKAGES=(cmake g++ ninja-build pkg-config git libeigen3-dev libyaml-cpp-dev lib
           libhdf5-dev nlohmann-json3-dev libgtest-dev libgmock-dev python3-h5py python3-numpy
           python3-scipy python3-matplotlib python3-yaml python3-jsonschema python3-pytest snakemake)
 
-missing=()
-for p in "${PACKAGES[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "== installing: ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -o DPkg::Lock::Timeout=600
-  apt-get install -y --no-install-recommends -o DPkg::Lock::Timeout=600 "${missing[@]}"
-fi
+bash scripts/apt_missing.sh "${PACKAGES[@]}"
 
 case "$what" in
   fromdata)

@@ -1,4 +1,4 @@
-#!/usr/bin/env python3
+#!/usr/bin/python3
 """The screenshots a reviewer sees, taken with Debian's headless chromium.
 
     bash scripts/screenshots.sh [PROFILE]        (installs chromium and python3-markdown, then this)

@@ -11,15 +11,6 @@ cd "$(dirname "${BASH_SOURCE[0]}")/.."
 # chromium (its Debian package, headless), markdown for README, a font for both.
 PACKAGES=(chromium python3-markdown fonts-dejavu-core)
 
-missing=()
-for p in "${PACKAGES[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
-  echo "== installing: ${missing[*]}"
-  export DEBIAN_FRONTEND=noninteractive
-  apt-get update -o DPkg::Lock::Timeout=600
-  apt-get install -y --no-install-recommends -o DPkg::Lock::Timeout=600 "${missing[@]}"
-fi
+bash scripts/apt_missing.sh "${PACKAGES[@]}"
 
 exec /usr/bin/python3 scripts/screenshots.py "$@"

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from analysis.atomic import write_text_atomic
+from analysis.atomic import write_text_or_stdout
 from analysis.claims.verdict import FAIL, INCONCLUSIVE, PASS, Comparison, Part, verdict_of
 
 
@@ -88,8 +88,9 @@ def rates(parts: list[list[Spec]], n: int, draws: int, rng: np.random.Generator,
     return out
 
 
-# Null worlds: per comparison a seed sd drawn log-uniformly over a 25:1 range (the default
-# run's own seed sds within one part span more than 10:1); the margin is much smaller.
+# Null worlds: per comparison a seed sd drawn log-uniformly over a 25:1 range, because the
+# comparisons of one part differ widely in scatter (docs/claims.md, "Calibration"); the
+# margin is much smaller.
 SD_RANGE = (0.2, 5.0)
 MARGIN = 0.1
 
@@ -202,10 +203,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.null:
         text = render_null(null_table(kind=a.noise))
-        if a.out:
-            write_text_atomic(a.out, text)
-        else:
-            sys.stdout.write(text)
+        write_text_or_stdout(a.out, text)
         return 0
     if a.claims is None:
         print("calibration: give --claims FILE or --null", file=sys.stderr)
@@ -220,10 +218,7 @@ def main(argv=None) -> int:
         print("calibration: --seeds must be ≥ 2 and --draws ≥ 1", file=sys.stderr)
         return 2
     text = render(power_table(report, a.seeds, a.draws), a.seeds, str(a.claims), a.draws)
-    if a.out:
-        write_text_atomic(a.out, text)
-    else:
-        sys.stdout.write(text)
+    write_text_or_stdout(a.out, text)
     return 0
 
 

@@ -1,9 +1,8 @@
 """The checker's claim-level false-pass and false-fail rates, measured by simulation through
 its own verdict code (analysis/claims/calibration.py), in null worlds with unequal scatter.
 
-Scatter: per comparison a seed sd drawn log-uniformly over a 25:1 range (the default run's
-own seed sds within one part span more than 10:1: a censored separation with sd 0 beside
-one of 5 mm, peak ratios of 0.004 beside 0.03), 2, 3 and 5 seeds, 4, 20 and 75 comparisons
+Scatter: per comparison a seed sd drawn log-uniformly over a 25:1 range (the comparisons of
+one part differ widely in scatter: docs/claims.md, "Calibration"), 2, 3 and 5 seeds, 4, 20 and 75 comparisons
 per part (C12 has 75). Each rate must be at most alpha plus three Monte-Carlo standard
 errors. The rates measured here are written in docs/claims.md ("Calibration").
 """

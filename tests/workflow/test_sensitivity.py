@@ -17,13 +17,14 @@ import sensitivity as S
 from runs import Plan, deep_merge, group_q0
 from trust_table import load_departures
 
+from snakemake_cli import SNAKEMAKE, job_counts, snakemake
+
 REPO = Path(__file__).resolve().parents[2]
 SCRIPTS = REPO / "workflow" / "scripts"
 ALT_DIR = REPO / "config" / "profiles" / "sensitivity"
 DEPARTURES = REPO / "config" / "departures.yaml"
 IDS = [f"C{i}" for i in range(1, 15)]
 PY = "/usr/bin/python3" if os.path.exists("/usr/bin/python3") else sys.executable
-SNAKEMAKE = shutil.which("snakemake")
 
 # What each alternative may change in a run config against the default's, as dotted key paths:
 # its one departure. The stiffness alternative also halves the velocity, because 200 mm/s is
@@ -397,25 +398,6 @@ def test_manifest_script_bad_input_exits_2(tmp_path):
 
 # ------------------------------------------------------------------ the workflow
 
-def snakemake(*args):
-    env = dict(os.environ, USER=os.environ.get("USER", "root"))
-    return subprocess.run([SNAKEMAKE, *args], cwd=REPO, capture_output=True, text=True, env=env)
-
-
-def job_counts(out: str) -> dict[str, int]:
-    counts, on = {}, False
-    for line in out.splitlines():
-        if line.startswith("job ") and "count" in line:
-            on = True
-            continue
-        if on:
-            parts = line.split()
-            if not parts or parts[0].startswith("---"):
-                continue
-            if parts[0] == "total":
-                break
-            counts[parts[0]] = int(parts[1])
-    return counts
 
 
 # A results root of its own (a real results/default/ would cut the DAG at its ancient() inputs),

@@ -1,38 +1,17 @@
 """The Snakemake workflow as a whole: the paper profile's DAG (dry run), the linter, and the
 config schema stopping a bad value with the key's name. Needs `snakemake` (Debian package)."""
 import json
-import os
-import shutil
-import subprocess
 from pathlib import Path
 
 import pytest
 import yaml
 
+from snakemake_cli import SNAKEMAKE, job_counts, snakemake
+
 REPO = Path(__file__).resolve().parents[2]
-SNAKEMAKE = shutil.which("snakemake")
 pytestmark = pytest.mark.skipif(SNAKEMAKE is None, reason="snakemake is not installed")
 
 
-def snakemake(*args, cwd=REPO):
-    env = dict(os.environ, USER=os.environ.get("USER", "root"))
-    return subprocess.run([SNAKEMAKE, *args], cwd=cwd, capture_output=True, text=True, env=env)
-
-
-def job_counts(out: str) -> dict[str, int]:
-    counts, on = {}, False
-    for line in out.splitlines():
-        if line.startswith("job ") and "count" in line:
-            on = True
-            continue
-        if on:
-            parts = line.split()
-            if not parts or parts[0].startswith("---"):
-                continue
-            if parts[0] == "total":
-                break
-            counts[parts[0]] = int(parts[1])
-    return counts
 
 
 def dry_run(*configfiles, target=None):

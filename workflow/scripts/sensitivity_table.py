@@ -38,7 +38,7 @@ import sys
 
 import sensitivity as S
 from trust_table import IDS, SHORT, BadInput, load_claims, load_departures
-from wfio import write_text_atomic
+from wfio import write_text_atomic, write_text_or_stdout
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 NOT_RUN = "not run"
@@ -213,10 +213,7 @@ def main(argv=None) -> int:
     text = render(t)
     if a.json:
         write_text_atomic(a.json, json.dumps(t, indent=1, ensure_ascii=False) + "\n")
-    if a.output:
-        write_text_atomic(a.output, text)
-    else:
-        sys.stdout.write(text)
+    write_text_or_stdout(a.output, text)
     return 0
 
 

@@ -52,7 +52,7 @@ import sys
 
 import yaml
 
-from wfio import write_text_atomic
+from wfio import write_text_atomic, write_text_or_stdout
 
 REPO = os.path.abspath(os.path.join(os.path.dirname(__file__), "..", ".."))
 DEPARTURES = os.path.join(REPO, "config", "departures.yaml")
@@ -291,10 +291,7 @@ def main(argv=None) -> int:
     except BadInput as e:
         print(f"trust_table: {e}", file=sys.stderr)
         return 2
-    if a.out:
-        write_text_atomic(a.out, table)
-    else:
-        sys.stdout.write(table)
+    write_text_or_stdout(a.out, table)
     return 0
 
 

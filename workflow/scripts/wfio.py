@@ -11,7 +11,7 @@ if _REPO not in sys.path:
 
 # Re-exported for the scripts (`from wfio import write_text_atomic`): a temporary file and a
 # rename, so that an interrupted job never leaves a half-written output for Snakemake.
-from analysis.atomic import write_text_atomic  # noqa: E402,F401
+from analysis.atomic import write_text_atomic, write_text_or_stdout  # noqa: E402,F401
 
 
 def write_or_check(path: str, text: str, check: bool, name: str) -> int:
